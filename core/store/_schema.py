@@ -1,0 +1,52 @@
+"""The store's schema, as an ordered list of migrations.
+
+Each :class:`Migration` is applied once, in version order, in its own transaction, and recorded
+in ``diphorm_migrations``; a store is never changed by anything else. Add a stage's tables as a
+new migration at the end (never edit an applied one): version 1 is the foundation, 2 the
+acquisition and quality tables (issue 8), 3 and later the monitoring run.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from dataclasses import dataclass
+from typing import Callable
+
+from ._gpkg import ensure_gpkg, register_attributes
+
+__all__ = ["Migration", "MIGRATIONS", "latest_version"]
+
+
+@dataclass(frozen=True)
+class Migration:
+    """One schema step: ``apply(conn)`` runs inside a transaction the store opened."""
+
+    version: int
+    name: str
+    apply: Callable[[sqlite3.Connection], None]
+
+
+def _v1_foundation(conn: sqlite3.Connection) -> None:
+    ensure_gpkg(conn)
+    conn.execute("""CREATE TABLE diphorm_meta (
+        id INTEGER PRIMARY KEY, key TEXT NOT NULL UNIQUE, value TEXT)""")
+    conn.execute("""CREATE TABLE runs (
+        id INTEGER PRIMARY KEY,
+        started_utc TEXT NOT NULL,
+        ended_utc TEXT,
+        version TEXT NOT NULL,
+        settings_hash TEXT,
+        command TEXT,
+        outcome TEXT NOT NULL DEFAULT 'running',   -- running | ok | failed | interrupted
+        summary TEXT)                              -- JSON""")
+    register_attributes(conn, "runs", "DIPHORM runs: start, end, version, settings, outcome")
+
+
+MIGRATIONS: list[Migration] = [
+    Migration(1, "foundation: GeoPackage tables, meta, runs", _v1_foundation),
+]
+
+
+def latest_version(migrations=None) -> int:
+    """The highest schema version this program knows."""
+    return max(m.version for m in (migrations or MIGRATIONS))
