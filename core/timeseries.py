@@ -1,0 +1,295 @@
+"""Time series stage: cumulative 3D displacement of every Eulerian node (paper §2.2, §3.3, §4.1).
+
+The pairs of a camera's selected photos give, for every node ``n`` and pair ``p = (i, j)``, a 3D
+displacement ``d[p, n]`` (mm, east/north/up) between dates ``t_i < t_j`` with a 1σ ``σ[p, n]``.
+The cumulative displacement ``x[t, n]`` (mm, ``x`` at the first date of the node's record ≡ 0) is
+the weighted least-squares solution of
+
+    x[j, n] − x[i, n] = d[p, n]     for every valid pair,
+
+which covers the three pairing strategies at once: consecutive photos (a chain: ``x`` is the
+running sum, the paper's accumulation), every photo against the reference photo (``x`` is the
+pair itself), and a redundant network of each photo with its previous ``k`` (the small-baseline
+idea of InSAR time series applied to DIC: noise does not random-walk, a bad pair is outvoted and a
+gap is bridged by the longer pairs).
+
+* **Weights.** A pair's weight is ``1 / σ_p²`` with ``σ_p`` the median 1σ of the pair's valid
+  nodes (the pair's quality: light, haze), the same for every node, so that nodes with the same
+  set of valid pairs share one normal matrix (solved once, many right-hand sides). A node's own
+  1σ is that of its pattern scaled by the RMS ratio of its σ to the pairs' σ.
+* **Gaps.** Where a node's valid pairs leave a date unconnected to the start of its record
+  (NCC or percentile filters on a pair, a missing depth at the end point), the date's value is
+  **interpolated** linearly in time between its neighbours (one added equation per unconnected
+  group of dates, weighted like a typical pair, so it fixes the free offset without moving what
+  the data decide); the flag marks the date whose step was interpolated (the later dates of the
+  group add measured steps to it) and σ grows accordingly. The last date of a record with no
+  data is continued at the previous velocity.
+* **Never interpolated.** A node that has no valid pair at all keeps NaN (its status — masked,
+  θ, no depth — says why).
+* **Surface epochs.** A node whose ground changed with a new surface epoch (a collapse) restarts
+  at that date: ``restart[n]`` is the index of its first date in the new epoch, where its
+  cumulative displacement is 0 again (re-referenced to the new surface), and no pair or
+  interpolation crosses the restart.
+
+Units: mm, days; dates as float days (any origin). Arrays: ``[pair, node, component]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["NetworkSolution", "pairs_for", "solve_network", "PAIRINGS"]
+
+#: Pairing strategies (see :func:`pairs_for`).
+PAIRINGS = ("consecutive", "reference", "network")
+
+
+def pairs_for(n_dates: int, pairing: str = "consecutive", k: int = 3,
+              epoch_starts=()) -> list[tuple[int, int]]:
+    """The pairs ``(i, j)``, ``i < j``, of ``n_dates`` selected photos for a pairing strategy.
+
+    Parameters
+    ----------
+    n_dates : int
+        Number of selected photos (dates), in time order.
+    pairing : {"consecutive", "reference", "network"}
+        ``consecutive``: each photo with the previous one (the paper). ``reference``: each
+        photo with the reference photo of its surface epoch (its first photo). ``network``:
+        each photo with its previous ``k``.
+    k : int
+        Redundancy of ``network`` (previous photos per photo).
+    epoch_starts : iterable of int
+        Indices of the first photo of each surface epoch after the first: ``reference`` pairs
+        the photos of an epoch with that photo. The other strategies pair across epochs (the
+        nodes whose ground changed are cut by :func:`solve_network`'s ``restart``).
+    """
+    if pairing not in PAIRINGS:
+        raise ValueError(f"pairing must be one of {', '.join(PAIRINGS)}, got {pairing!r}")
+    if n_dates < 0 or k < 1:
+        raise ValueError("n_dates must be ≥ 0 and k ≥ 1")
+    if pairing == "consecutive":
+        return [(j - 1, j) for j in range(1, n_dates)]
+    if pairing == "network":
+        return [(i, j) for j in range(1, n_dates) for i in range(max(0, j - k), j)]
+    starts = sorted({0, *[int(s) for s in epoch_starts if 0 < s < n_dates]})
+    out = []
+    for a, b in zip(starts, [*starts[1:], n_dates]):
+        out += [(a, j) for j in range(a + 1, b)]
+    if len(starts) > 1:
+        # the epoch's reference photo is itself tied to the previous epoch's reference, so the
+        # nodes whose ground did not change carry on through the epoch change
+        out += [(starts[i - 1], starts[i]) for i in range(1, len(starts))]
+    return sorted(out, key=lambda p: (p[1], p[0]))
+
+
+@dataclass
+class NetworkSolution:
+    """Cumulative displacement of every node at every date.
+
+    Attributes
+    ----------
+    disp_mm : ndarray (T, N, 3)
+        Cumulative east, north, up displacement (mm) since the node's record start; NaN where
+        the node has no record.
+    sigma_mm : ndarray (T, N)
+        1σ per component (mm).
+    interpolated : ndarray (T, N) bool
+        The value is interpolated in time (no valid pair connects it to the record).
+    start : ndarray (T, N) bool
+        The date is the start (0) of the node's record (the first date, or a restart).
+    measured : ndarray (N,) bool
+        The node has at least one valid pair.
+    n_patterns : int
+        Distinct sets of valid pairs (normal matrices solved).
+    """
+
+    disp_mm: np.ndarray
+    sigma_mm: np.ndarray
+    interpolated: np.ndarray
+    start: np.ndarray
+    measured: np.ndarray
+    n_patterns: int
+
+    def velocity_mm_d(self, t_days) -> np.ndarray:
+        """(T, N) magnitude of the velocity over the period ending at each date (mm/day).
+
+        NaN at a record's start (no period yet).
+        """
+        t = np.asarray(t_days, dtype=np.float64)
+        v = np.full(self.sigma_mm.shape, np.nan)
+        if len(t) > 1:
+            step = np.diff(self.disp_mm, axis=0)
+            dt = np.diff(t)[:, None]
+            with np.errstate(invalid="ignore"):
+                v[1:] = np.linalg.norm(step, axis=2) / dt
+            v[self.start] = np.nan
+        return v
+
+
+def _components(n: int, edges) -> np.ndarray:
+    """Connected-component label of each of ``n`` vertices (union–find)."""
+    parent = list(range(n))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for i, j in edges:
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
+    return np.array([find(a) for a in range(n)])
+
+
+def _solve_segment(t, pairs, w, seg, valid_p):
+    """Normal-equation solve of one segment of dates for one pattern of valid pairs.
+
+    Returns ``(rows, G, weights, interp_mask)``: the design restricted to the segment's dates
+    minus its anchor (the first date), so the caller solves ``G x = d`` with weights.
+    """
+    lo, hi = seg
+    m = hi - lo
+    inside = [q for q in range(len(pairs)) if valid_p[q] and lo <= pairs[q][0] and pairs[q][1] < hi]
+    comp = _components(m, [(pairs[q][0] - lo, pairs[q][1] - lo) for q in inside])
+    rows, wts, kinds = [], [], []
+    for q in inside:
+        g = np.zeros(m)
+        g[pairs[q][1] - lo] += 1.0
+        g[pairs[q][0] - lo] -= 1.0
+        rows.append(g)
+        wts.append(w[q])
+        kinds.append(q)
+    free = comp != comp[0]
+    # flagged: the first date of each free group — its step from the date before is the one
+    # interpolated; the later dates of the group add measured steps to it
+    interp = np.zeros(m, dtype=bool)
+    w_c = float(np.median(w[inside])) if inside else 1.0
+    # one interpolation equation per group of dates not connected to the anchor
+    for c in np.unique(comp[free]):
+        a = int(np.flatnonzero(comp == c)[0])   # first date of the group
+        interp[a] = True
+        g = np.zeros(m)
+        if a + 1 < m:                            # linear in time between a-1 and a+1
+            span = t[lo + a + 1] - t[lo + a - 1]
+            alpha = (t[lo + a] - t[lo + a - 1]) / span if span > 0 else 0.5
+            g[a] = 1.0
+            g[a - 1] = -(1.0 - alpha)
+            g[a + 1] = -alpha
+        elif a >= 2:                             # last date: continue the previous velocity
+            dt_prev = t[lo + a - 1] - t[lo + a - 2]
+            r = (t[lo + a] - t[lo + a - 1]) / dt_prev if dt_prev > 0 else 1.0
+            g[a] = 1.0
+            g[a - 1] = -(1.0 + r)
+            g[a - 2] = r
+        else:                                    # a == 1 and nothing else: hold
+            g[a] = 1.0
+            g[a - 1] = -1.0
+        rows.append(g)
+        wts.append(w_c)
+        kinds.append(-1)
+    return np.array(rows).reshape(len(rows), m), np.array(wts), np.array(kinds), interp
+
+
+def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None) -> NetworkSolution:
+    """Cumulative displacement per node and date from pair displacements (see the module text).
+
+    Parameters
+    ----------
+    t_days : array (T,)
+        Dates of the selected photos, increasing (days, any origin).
+    pairs : sequence of (i, j)
+        Date indices of each pair, ``i < j``; ``P`` pairs.
+    disp_mm : array (P, N, 3)
+        Pair displacement of every node (mm, east/north/up); ignored where not ``valid``.
+    sigma_mm : array (P, N)
+        1σ per component of each pair displacement (mm).
+    valid : array (P, N) bool
+        The pair measured the node (status ``ok``).
+    restart : array (N,) int, optional
+        For each node, the index of the date where its record restarts at 0 (a new surface
+        epoch changed its ground); 0 = no restart.
+
+    Returns
+    -------
+    NetworkSolution
+    """
+    t = np.asarray(t_days, dtype=np.float64)
+    T = t.size
+    pairs = [(int(i), int(j)) for i, j in pairs]
+    d = np.asarray(disp_mm, dtype=np.float64)
+    s = np.asarray(sigma_mm, dtype=np.float64)
+    ok = np.asarray(valid, dtype=bool)
+    P = len(pairs)
+    if d.ndim != 3 or d.shape[0] != P or d.shape[2] != 3:
+        raise ValueError(f"disp_mm must have shape (P={P}, N, 3), got {d.shape}")
+    N = d.shape[1]
+    if s.shape != (P, N) or ok.shape != (P, N):
+        raise ValueError(f"sigma_mm and valid must have shape ({P}, {N})")
+    if T and np.any(np.diff(t) <= 0):
+        raise ValueError("t_days must be strictly increasing")
+    for i, j in pairs:
+        if not 0 <= i < j < T:
+            raise ValueError(f"pair ({i}, {j}) is not a pair of dates 0…{T - 1} with i < j")
+    restart = np.zeros(N, dtype=np.int64) if restart is None else np.asarray(restart, np.int64)
+    if restart.shape != (N,) or np.any((restart < 0) | (restart >= max(T, 1))):
+        raise ValueError("restart must be (N,) date indices")
+    ok = ok & np.isfinite(d).all(axis=2) & np.isfinite(s) & (s > 0)
+
+    # a pair's weight: its median σ over its valid nodes
+    sig_p = np.array([np.median(s[q, ok[q]]) if ok[q].any() else np.inf for q in range(P)])
+    w = np.where(np.isfinite(sig_p), 1.0 / np.square(sig_p), 0.0)
+    ratio = np.where(ok, s / np.where(np.isfinite(sig_p), sig_p, 1.0)[:, None], np.nan)
+    n_ok = ok.sum(axis=0)
+    sq = np.where(ok, np.square(np.nan_to_num(ratio)), 0.0).sum(axis=0)
+    node_scale = np.where(n_ok > 0, np.sqrt(sq / np.maximum(n_ok, 1)), 1.0)
+
+    out = np.full((T, N, 3), np.nan)
+    sig = np.full((T, N), np.nan)
+    interp = np.zeros((T, N), dtype=bool)
+    start = np.zeros((T, N), dtype=bool)
+    measured = ok.any(axis=0) if P else np.zeros(N, bool)
+
+    # nodes with the same valid pairs and restart share their normal matrix
+    keys = {}
+    for n in np.flatnonzero(measured):
+        cut = int(restart[n])
+        valid_n = ok[:, n].copy()
+        if cut:
+            for q, (i, j) in enumerate(pairs):
+                if i < cut <= j:
+                    valid_n[q] = False
+        keys.setdefault((valid_n.tobytes(), cut), []).append(n)
+    for (vbytes, cut), nodes in keys.items():
+        valid_p = np.frombuffer(vbytes, dtype=bool)
+        nodes = np.array(nodes)
+        for lo, hi in ([(0, cut), (cut, T)] if cut else [(0, T)]):
+            if hi - lo < 1:
+                continue
+            start[lo, nodes] = True
+            out[lo, nodes] = 0.0
+            sig[lo, nodes] = 0.0
+            if hi - lo == 1:
+                continue
+            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p)
+            G = G[:, 1:]                              # the anchor (first date) is 0
+            rhs = np.zeros((len(kinds), nodes.size, 3))
+            for r, q in enumerate(kinds):
+                if q >= 0:
+                    rhs[r] = d[q][nodes]
+            A = G.T @ (G * wts[:, None])
+            b = np.einsum("rk,r,rnc->knc", G, wts, rhs)
+            try:
+                cov = np.linalg.inv(A)
+            except np.linalg.LinAlgError:
+                cov = np.linalg.pinv(A)
+            x = np.einsum("kl,lnc->knc", cov, b)
+            out[lo + 1:hi, nodes] = x
+            sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+            sig[lo + 1:hi, nodes] = sd[:, None] * node_scale[nodes][None, :]
+            interp[lo:hi, nodes] = seg_interp[:, None]
+    return NetworkSolution(disp_mm=out, sigma_mm=sig, interpolated=interp, start=start,
+                           measured=measured, n_patterns=len(keys))
