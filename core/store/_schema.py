@@ -42,8 +42,16 @@ def _v1_foundation(conn: sqlite3.Connection) -> None:
     register_attributes(conn, "runs", "DIPHORM runs: start, end, version, settings, outcome")
 
 
+def _v3_monitoring(conn: sqlite3.Connection) -> None:
+    from ._monitoring import migration_v3
+
+    migration_v3(conn)
+
+
 MIGRATIONS: list[Migration] = [
     Migration(1, "foundation: GeoPackage tables, meta, runs", _v1_foundation),
+    Migration(3, "monitoring run: pairs, node displacements, camera motion, nodes, series",
+              _v3_monitoring),
 ]
 
 

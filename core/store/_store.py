@@ -118,8 +118,9 @@ class Store:
             raise ConfigError(
                 f"{self.path} was written by a newer DIPHORM (schema {have}; this one knows "
                 f"{known}): upgrade DIPHORM to read it")
+        applied = self._applied_set()
         for m in migrations:
-            if m.version <= have:
+            if m.version in applied:
                 continue
             with self.transaction() as conn:
                 if m.version == 1 or not self._has_table("diphorm_migrations"):
@@ -135,6 +136,11 @@ class Store:
             return 0
         v = self._conn.execute("SELECT max(version) FROM diphorm_migrations").fetchone()[0]
         return int(v or 0)
+
+    def _applied_set(self) -> set:
+        if not self._has_table("diphorm_migrations"):
+            return set()
+        return {int(r[0]) for r in self._conn.execute("SELECT version FROM diphorm_migrations")}
 
     def _has_table(self, name: str) -> bool:
         return self._conn.execute("SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') "

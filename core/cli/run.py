@@ -1,0 +1,187 @@
+"""``diphorm run`` and ``diphorm evaluate``: the daily monitoring run of a site, and its check
+against the truth of a synthetic site.
+
+Example::
+
+    diphorm run sample_project/site --json
+    diphorm evaluate sample_project/site
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import logging
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+NAMES = ("run", "evaluate")
+
+
+def _day(text: str) -> dt.date:
+    try:
+        return dt.date.fromisoformat(text)
+    except ValueError:
+        raise ConfigError(f"not a date: {text!r} (use YYYY-MM-DD)") from None
+
+
+def register(subparsers, common) -> None:
+    from ..timeseries import PAIRINGS
+
+    p = subparsers.add_parser(
+        "run", parents=[common], help="the daily monitoring run of a site (incremental)",
+        description=(
+            "Run the whole monitoring chain of a site (paper §2.2): ingest the new photos of "
+            "every [[sources]] entry, rate their quality, select the best photo of each day, "
+            "then for each camera correlate the pairs of selected photos (undistorted, camera "
+            "motion removed on the stable anchors), project them on the depth map of the "
+            "surface epoch valid at each date, and update the cumulative 3D time series of "
+            "every node in the site's store (diphorm.gpkg). Incremental: what the store holds "
+            "is not done again, so a second run does nothing and a killed run is completed by "
+            "the next one. Days without a usable photo, failed pairs and warnings are listed "
+            "in the summary and in SITE/logs/run.log. Example: diphorm run site/ --json"),
+    )
+    p.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
+    p.add_argument("--from", dest="date_from", metavar="DATE", type=_day,
+                   help="first local day to process (YYYY-MM-DD)")
+    p.add_argument("--to", dest="date_to", metavar="DATE", type=_day,
+                   help="last local day to process (YYYY-MM-DD)")
+    p.add_argument("--camera", metavar="ID", help="only this camera")
+    p.add_argument("--pairing", choices=PAIRINGS,
+                   help="pairs of the series: consecutive photos (the paper), each against "
+                        "the epoch's reference photo, or a redundant network of each photo "
+                        "with its previous K (default: the site's run.pairing, else network)")
+    p.add_argument("--k", type=int, metavar="K",
+                   help="photos per photo of the network pairing (default: run.k, else 3)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes (default: 2, or the cores if fewer)")
+    p.add_argument("--dry-run", action="store_true",
+                   help="say what would be computed from the store's current selection; "
+                        "write nothing")
+    p.set_defaults(run=run_command)
+
+    e = subparsers.add_parser(
+        "evaluate", parents=[common], help="a synthetic site's record against its truth",
+        description=(
+            "For a site that carries a truth ([truth] in site.toml: the synthetic ones): "
+            "per RTS target the RMSE and bias of DIPHORM's cumulative 3D displacement against "
+            "the target's true displacement, with the local GSD; per ROI the mean velocity of "
+            "each phase (before/after the collapse) against the truth; the apparent motion of "
+            "the stable control zone at the end of the record (anchors excluded). Example: "
+            "diphorm evaluate site/ --json"),
+    )
+    e.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
+    e.add_argument("--camera", metavar="ID", help="camera (default: the first)")
+    e.add_argument("--radius", type=float, metavar="M",
+                   help="radius around a target whose nodes are averaged, m (default: the "
+                        "larger of 5 m and one grid spacing on the ground)")
+    e.set_defaults(run=evaluate_command)
+
+
+class _Log:
+    """The run's log file ``SITE/logs/run.log`` (appended), attached while the run lasts."""
+
+    def __init__(self, site):
+        self.path = Path(site.root) / "logs" / "run.log"
+        self.handler = None
+
+    def __enter__(self):
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.handler = logging.FileHandler(self.path, encoding="utf-8")
+        self.handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: "
+                                                    "%(message)s"))
+        root = logging.getLogger("diphorm")
+        root.addHandler(self.handler)
+        root.setLevel(logging.INFO)
+        return self
+
+    def __exit__(self, *exc):
+        logging.getLogger("diphorm").removeHandler(self.handler)
+        self.handler.close()
+
+
+def run_command(args):
+    from ..pipeline import RunOptions, run_site
+    from ..site import load_site
+    from . import CommandResult, Progress
+
+    site = load_site(args.site)
+    quiet = args.quiet or args.json
+    bar = Progress("run", quiet=quiet)
+    interactive = not quiet and sys.stderr.isatty()
+
+    def say(text):
+        logging.getLogger("diphorm.run").info(text)
+        if not quiet:
+            sys.stderr.write(("\r\033[K" if interactive else "") + f"run: {text}\n")
+            sys.stderr.flush()
+
+    opts = RunOptions(date_from=args.date_from, date_to=args.date_to, camera=args.camera,
+                      dry_run=args.dry_run, pairing=args.pairing, k=args.k,
+                      workers=args.workers, command=" ".join(["diphorm", *sys.argv[1:]]))
+    with _Log(site):
+        report = run_site(site, opts, progress=bar, progress_text=say)
+    s = report.to_dict()
+    lines = [f"{site.name}: {s['days']} day(s), {s['pairs']} pair(s) computed"
+             + (f" ({s['pairs_planned']} planned, dry run)" if args.dry_run else "")
+             + f" in {s['seconds']:.1f} s"]
+    for cid, c in s["cameras"].items():
+        lines.append(f"  {cid}: {c.get('photos', 0)} selected photos, pairing "
+                     f"{c.get('pairing')}, {c.get('pairs_computed', 0)} pairs computed "
+                     f"({c.get('pairs_failed', 0)} failed or rejected), "
+                     f"{c.get('nodes_measured', '–')} nodes measured")
+    if s["gaps"]:
+        lines.append(f"  gaps ({len(s['gaps'])}):")
+        lines += [f"    {g['camera']} {g['day']}: {g['reason']}" for g in s["gaps"][:20]]
+        if len(s["gaps"]) > 20:
+            lines.append(f"    … and {len(s['gaps']) - 20} more (see the store's run_events)")
+    for f in s["failed"]:
+        lines.append(f"  failed: {f.get('camera', '')} {f.get('epoch', '')}: {f['reason']}")
+    for w in s["warnings"]:
+        lines.append(f"  warning: {w.get('camera', '')}: {w['warning']}")
+    lines.append(f"  store: {Path(site.root) / 'diphorm.gpkg'}; log: "
+                 f"{Path(site.root) / 'logs' / 'run.log'}")
+    return CommandResult(summary=s, text="\n".join(lines))
+
+
+def evaluate_command(args):
+    from ..pipeline import evaluate_site
+    from ..site import load_site
+    from ..store import open_site_store
+    from . import CommandResult
+
+    site = load_site(args.site)
+    with open_site_store(site, create=False) as store:
+        r = evaluate_site(site, store, camera=args.camera, radius_m=args.radius)
+    return CommandResult(summary=r, text=format_evaluation(r))
+
+
+def format_evaluation(r: dict) -> str:
+    """The tables a person reads: targets, ROIs, stable zone."""
+    out = [f"DIPHORM against the truth — camera {r['camera']}, {r['dates']} dates "
+           f"({r['from'][:10]} … {r['to'][:10]})", "",
+           "RTS target  survived  nodes  GSD mm   RMSE mm  RMSE/GSD  bias mm  bias/GSD  "
+           "true final mm"]
+    for tid, t in r["targets"].items():
+        if "rmse_mm" not in t:
+            out.append(f"{tid:<11} {'yes' if t['survived'] else 'no':<8}  {t['nodes']:>5}  "
+                       f"{t.get('note', '')}")
+            continue
+        out.append(f"{tid:<11} {'yes' if t['survived'] else 'no':<8}  {t['nodes']:>5}  "
+                   f"{t['gsd_mm']:>6.0f}  {t['rmse_mm']:>8.1f}  {t['rmse_gsd']:>8.3f}  "
+                   f"{t['bias_mm']:>7.1f}  {t['bias_gsd']:>8.3f}  {t['true_final_mm']:>13.1f}")
+    out += ["", "ROI   zone      phase                      nodes  v mm/day  true mm/day  "
+                "error %"]
+    for rid, roi in r["rois"].items():
+        if not roi["phases"]:
+            out.append(f"{rid:<5} {roi['zone']:<9} (no measured node)")
+        for ph in roi["phases"]:
+            err = "" if ph["error_pct"] is None else f"{ph['error_pct']:>7.1f}"
+            out.append(f"{rid:<5} {roi['zone']:<9} {ph['from'][:10]} … {ph['to'][:10]}  "
+                       f"{ph['nodes']:>5}  {ph['velocity_mm_d']:>8.2f}  "
+                       f"{ph['true_velocity_mm_d']:>11.2f}  {err}")
+    out += ["", f"stable control zone (anchors excluded): apparent motion at the end "
+                f"{r['stable_mm'] if r['stable_mm'] is not None else '–'} mm = "
+                f"{r['stable_px'] if r['stable_px'] is not None else '–'} px"]
+    return "\n".join(out)

@@ -1,0 +1,185 @@
+"""``diphorm evaluate``: a synthetic site's record against its truth (issue 10's yardstick).
+
+For sites that carry a truth (``[truth]`` in ``site.toml``: the synthetic ones):
+
+* **RTS targets** — DIPHORM's cumulative 3D displacement at each target (the inverse-distance
+  mean of the measured nodes within ``radius_m`` of it, map distance) against the target's true
+  displacement over the same dates: ``rmse_mm`` (RMS of the 3D vector error), ``bias_mm``
+  (mean error of the magnitude), ``gsd_mm`` (median GSD of the nodes used), ``n`` (dates).
+  A target destroyed during the record is reported as not surviving and left out of the totals.
+* **ROIs** — per phase (before and after the collapse the truth records), the mean velocity of
+  the ROI (magnitude of the mean displacement of its nodes over the phase, mm/day) against the
+  same quantity from the truth at the same nodes: error in %.
+* **Stable control zone** — the ROI whose ``zone`` is ``stable`` (ground the truth says does not
+  move), without the anchor nodes used for stabilisation: the median apparent motion at the end
+  of the record, ``stable_mm`` and in pixels ``stable_px`` (mm / GSD).
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as dt
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError, InputError
+
+__all__ = ["evaluate_site"]
+
+
+def _parse(t: str) -> dt.datetime:
+    return dt.datetime.fromisoformat(t.replace("Z", "+00:00"))
+
+
+def _true_targets(path: Path):
+    """``{id: (times (float s), xyz (n, 3))}`` of the truth's hourly target positions."""
+    out: dict = {}
+    with open(path, newline="") as fh:
+        for r in csv.DictReader(fh):
+            out.setdefault(r["target_id"], []).append(
+                (_parse(r["datetime"]).timestamp(), float(r["E"]), float(r["N"]), float(r["H"])))
+    return {k: (np.array([v[0] for v in vs]), np.array([v[1:] for v in vs]))
+            for k, vs in out.items()}
+
+
+def _interp_xyz(ts, xyz, t):
+    if t < ts[0] - 1800 or t > ts[-1] + 1800:
+        return None
+    return np.array([np.interp(t, ts, xyz[:, c]) for c in range(3)])
+
+
+def evaluate_site(site, store, camera: str | None = None, radius_m: float | None = None) -> dict:
+    """Compare the stored record of one camera with the site's truth (see the module text)."""
+    from ..store import _monitoring as ms
+    from ..synthetic import true_displacement
+
+    if not site.truth:
+        raise ConfigError(f"{site.file}: the site has no [truth] table: evaluate compares a "
+                          "synthetic site's record with its truth")
+    cam = site.camera(camera).id if camera else site.cameras[0].id
+    times, disp, status, restart, _ = ms.series_arrays(store, cam)
+    if len(times) < 2:
+        raise InputError(f"the store of {site.root} has no series for camera {cam}: run "
+                         "`diphorm run` first")
+    ep = ms.first_epoch(store, cam)
+    nodes = ms.node_table(store, cam, ep)
+    xyz = np.column_stack([nodes["x"], nodes["y"], nodes["z"]])
+    gsd_mm = nodes["gsd_m"] * 1000.0
+    anchor = nodes["anchor"] > 0
+    tdt = [_parse(t) for t in times]
+    tsec = np.array([t.timestamp() for t in tdt])
+    good = np.isin(status, ("ok", "interpolated"))
+    cont = ~restart                              # nodes with one record from the first date
+    meta = {}
+    if site.truth.get("metadata"):
+        meta = json.loads((site.root / site.truth["metadata"]).read_text())
+    spacing_px = float(site.dic.get("spacing", 40))
+    if radius_m is None:
+        radius_m = max(5.0, spacing_px * float(np.nanmedian(nodes["gsd_m"])))
+
+    # ---- RTS targets
+    targets = {}
+    rts_path = site.truth.get("rts")
+    if rts_path:
+        truth = _true_targets(site.root / rts_path)
+        for tid, (ts, txyz) in sorted(truth.items()):
+            survived = ts[-1] >= tsec[-1] - 3600
+            d2 = np.hypot(xyz[:, 0] - txyz[0, 0], xyz[:, 1] - txyz[0, 1])
+            near = np.flatnonzero((d2 <= radius_m) & cont & good.any(axis=0))
+            rec = {"survived": bool(survived), "nodes": int(near.size),
+                   "radius_m": round(radius_m, 2)}
+            if near.size == 0:
+                rec["note"] = f"no measured node within {radius_m:.1f} m"
+                targets[tid] = rec
+                continue
+            w = 1.0 / np.maximum(d2[near], 0.5)
+            # baseline: the first date the target exists
+            k0 = int(np.searchsorted(tsec, ts[0] - 1800))
+            p0 = _interp_xyz(ts, txyz, tsec[k0]) if k0 < len(tsec) else None
+            errs, mags_m, mags_t = [], [], []
+            for k in range(k0 + 1, len(tsec)):
+                pk = _interp_xyz(ts, txyz, tsec[k])
+                if pk is None or p0 is None:
+                    continue
+                ok = good[k, near] & good[k0, near]
+                if not ok.any():
+                    continue
+                dd = disp[k, near[ok]] - disp[k0, near[ok]]
+                meas = (dd * w[ok, None]).sum(axis=0) / w[ok].sum()
+                tru = (pk - p0) * 1000.0
+                errs.append(meas - tru)
+                mags_m.append(np.linalg.norm(meas))
+                mags_t.append(np.linalg.norm(tru))
+            if not errs:
+                rec["note"] = "no common dates"
+                targets[tid] = rec
+                continue
+            e = np.array(errs)
+            g = float(np.nanmedian(gsd_mm[near]))
+            rec.update(rmse_mm=round(float(np.sqrt(np.mean(np.sum(e ** 2, axis=1)))), 2),
+                       bias_mm=round(float(np.mean(np.array(mags_m) - np.array(mags_t))), 2),
+                       gsd_mm=round(g, 1), n=len(errs),
+                       true_final_mm=round(float(mags_t[-1]), 1),
+                       measured_final_mm=round(float(mags_m[-1]), 1))
+            rec["rmse_gsd"] = round(rec["rmse_mm"] / g, 3)
+            rec["bias_gsd"] = round(rec["bias_mm"] / g, 3)
+            targets[tid] = rec
+
+    # ---- ROIs: mean velocity per phase
+    rois = {}
+    stable_mm = stable_px = None
+    collapse = _parse(meta["collapse_utc"]).timestamp() if meta.get("collapse_utc") else None
+    phases = [(0, len(tsec) - 1)]
+    if collapse is not None and tsec[0] < collapse < tsec[-1]:
+        kc = int(np.searchsorted(tsec, collapse))
+        phases = [(0, kc - 1), (kc, len(tsec) - 1)]
+    if site.rois:
+        import geopandas as gpd
+        from shapely.geometry import Point
+
+        layer = site.rois.get("layer")
+        gdf = gpd.read_file(site.rois["file"], layer=layer) if layer else \
+            gpd.read_file(site.rois["file"])
+        idf = site.rois.get("id_field", "id")
+        pts = [Point(a, b) for a, b in xyz[:, :2]]
+        for _, row in gdf.iterrows():
+            rid = str(row[idf])
+            inside = np.array([row.geometry.contains(p) if np.isfinite(p.x) else False
+                               for p in pts])
+            sel = np.flatnonzero(inside & cont & ~anchor & good.any(axis=0))
+            zone = str(row.get("zone", ""))
+            rec = {"zone": zone, "nodes": int(sel.size), "phases": []}
+            if zone == "stable" and sel.size:
+                end = good[-1, sel]
+                mags = np.linalg.norm(disp[-1, sel[end]], axis=1)
+                stable_mm = round(float(np.median(mags)), 2)
+                stable_px = round(float(np.median(mags / gsd_mm[sel[end]])), 3)
+                rec["stable_mm"], rec["stable_px"] = stable_mm, stable_px
+            for a, b in phases:
+                if sel.size == 0 or b <= a:
+                    continue
+                ok = good[a, sel] & good[b, sel]
+                if not ok.any():
+                    continue
+                ids = sel[ok]
+                days = (tsec[b] - tsec[a]) / 86400.0
+                meas = np.linalg.norm(np.mean(disp[b, ids] - disp[a, ids], axis=0)) / days
+                tru_a = true_displacement(site.root, xyz[ids], tdt[a], tdt[0]) * 1000.0
+                tru_b = true_displacement(site.root, xyz[ids], tdt[b], tdt[0]) * 1000.0
+                keep = np.isfinite(tru_a).all(axis=1) & np.isfinite(tru_b).all(axis=1)
+                if not keep.any():
+                    continue
+                tru = np.linalg.norm(np.mean(tru_b[keep] - tru_a[keep], axis=0)) / days
+                meas = np.linalg.norm(np.mean(disp[b, ids[keep]] - disp[a, ids[keep]],
+                                              axis=0)) / days
+                err = 100.0 * (meas - tru) / tru if tru > 0.05 else None
+                rec["phases"].append({
+                    "from": times[a], "to": times[b], "nodes": int(keep.sum()),
+                    "velocity_mm_d": round(float(meas), 3),
+                    "true_velocity_mm_d": round(float(tru), 3),
+                    "error_pct": None if err is None else round(float(err), 1)})
+            rois[rid] = rec
+    return {"camera": cam, "dates": len(times), "from": times[0], "to": times[-1],
+            "targets": targets, "rois": rois, "stable_mm": stable_mm, "stable_px": stable_px}

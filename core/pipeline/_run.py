@@ -1,0 +1,508 @@
+"""The daily monitoring run: photos in, cumulative 3D series out, incremental and kill-safe."""
+
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+import json
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CancelledError, ConfigError, DiphormError
+
+__all__ = ["RunOptions", "RunReport", "SelectedPhoto", "process_camera", "run_site",
+           "run_settings"]
+
+log = logging.getLogger("diphorm.run")
+
+
+@dataclass(frozen=True)
+class SelectedPhoto:
+    """A photo of the daily selection (the quality stage's choice for one camera and day)."""
+
+    camera: str
+    day: str                  # local day, YYYY-MM-DD
+    image: str                # file name as delivered
+    path: Path                # the ingested original
+    time_utc: dt.datetime     # aware
+
+
+@dataclass
+class RunOptions:
+    """Settings of one ``diphorm run`` (the site's settings come from ``site.toml``).
+
+    ``date_from``/``date_to`` (local days, inclusive) restrict the photos processed and the
+    series written; ``pairing`` and ``k`` override the site's ``[run]`` table; ``workers`` is the
+    number of worker processes (default: the cores); ``executor`` a ready
+    ``concurrent.futures`` executor (the cluster back end passes its client here).
+    """
+
+    date_from: dt.date | None = None
+    date_to: dt.date | None = None
+    camera: str | None = None
+    dry_run: bool = False
+    pairing: str | None = None
+    k: int | None = None
+    workers: int | None = None
+    executor: object = None
+    command: str = "diphorm run"
+
+
+@dataclass
+class RunReport:
+    """What a run did: the summary ``diphorm run --json`` prints."""
+
+    days: int = 0
+    pairs: int = 0
+    pairs_planned: int = 0
+    gaps: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+    failed: list = field(default_factory=list)
+    cameras: dict = field(default_factory=dict)
+    seconds: float = 0.0
+    dry_run: bool = False
+    run_id: int | None = None
+
+    def to_dict(self) -> dict:
+        return {"days": self.days, "pairs": self.pairs, "pairs_planned": self.pairs_planned,
+                "gaps": self.gaps, "warnings": self.warnings, "failed": self.failed,
+                "cameras": self.cameras, "seconds": round(self.seconds, 2),
+                "dry_run": self.dry_run, "run_id": self.run_id}
+
+
+def _hash(obj) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _file_hash(path) -> str | None:
+    from ..io.depthmap_io import file_hash
+
+    return file_hash(path) if path is not None and Path(path).is_file() else None
+
+
+def run_settings(site) -> dict:
+    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``."""
+    r = dict(site.raw.get("run", {}) or {})
+    return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
+            "restart_m": float(r.get("restart_m", 0.25))}
+
+
+def _dic_params(site, workers_per_unit):
+    d = dict(site.dic)
+    d.setdefault("patch", 40)
+    d.setdefault("spacing", 40)
+    d.setdefault("search", 16)
+    d["workers"] = workers_per_unit
+    return d
+
+
+def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
+    """Hash of what decides a pair's numbers: camera, masks, surface, DIC, stabilisation."""
+    dic = {k: v for k, v in dic.items() if k != "workers"}
+    return _hash({
+        "camera": {k: camera.to_dict()[k] for k in ("K", "dist", "R", "t", "width", "height")},
+        "masks": {k: _file_hash(p) for k, p in sorted(cam.masks.items())},
+        "mask_space": cam.mask_space,
+        "surface": _file_hash(surface.file) if surface.file else _file_hash(surface.dem),
+        "dic": dic, "projection": site.projection, "stabilise": site.stabilise,
+    })
+
+
+def _make_executor(options: RunOptions):
+    """The executor of the units (DESIGN §8): local processes, or one in-process thread."""
+    if options.executor is not None:
+        return options.executor, False
+    import os
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    n = options.workers or min(2, os.cpu_count() or 1)
+    if n <= 1:
+        return ThreadPoolExecutor(max_workers=1), True
+    import multiprocessing as mp
+
+    return ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn")), True
+
+
+def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
+    """``{epoch id: depth-map folder}`` (built once and cached); failures reported."""
+    from ..io.depthmap_io import cached_depth_map
+
+    out = {}
+    for ep in epochs:
+        src = ep.file or ep.dem
+        try:
+            if src is None or not Path(src).is_file():
+                raise ConfigError(f"surface {ep.id}: file not found: {src} (site.toml "
+                                  "[[surfaces]]); the photos of this epoch are not processed")
+            progress_text(f"{cam_id}: depth map of surface {ep.id}")
+            dm, folder, hit = cached_depth_map(camera, src, cache_dir, crs=site.crs)
+            out[ep.id] = (dm, folder)
+            log.info("depth map %s/%s: %s", cam_id, ep.id, "cached" if hit else "built")
+        except DiphormError as exc:
+            msg = str(exc).splitlines()[0]
+            report.failed.append({"camera": cam_id, "epoch": ep.id, "reason": msg})
+            log.error("depth map %s/%s failed: %s", cam_id, ep.id, msg)
+    return out
+
+
+def _node_grid(site, cam, camera, dic, depth_maps, store, cache_dir):
+    """Node centres (x, y) of the grid and the node rows of every epoch (written once)."""
+    from ..dic import DicParams, grid_layout
+    from ..store import _monitoring as ms
+    from ._unit import _mask
+
+    params = DicParams(**dic)
+    tops, lefts = grid_layout(camera.height, camera.width, params)
+    half = (params.patch - 1) / 2.0
+    y = np.repeat(tops, lefts.size) + half
+    x = np.tile(lefts, tops.size) + half
+    ix, iy = np.floor(x + 0.5).astype(int), np.floor(y + 0.5).astype(int)
+    aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
+    stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
+    in_aoi = aoi[iy, ix] if aoi is not None else np.ones(x.size, bool)
+    anchor = stable[iy, ix] if stable is not None else np.zeros(x.size, bool)
+    for ep_id, (dm, _) in depth_maps.items():
+        if not ms.has_nodes(store, cam.id, ep_id):
+            ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
+                           dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi,
+                           anchor)
+    return x, y, in_aoi, anchor
+
+
+def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, report: RunReport,
+                   progress=None, is_cancelled=None, progress_text=None) -> None:
+    """Pairs, correlation, projection and the time series of one camera's selected photos.
+
+    ``photos``: this camera's :class:`SelectedPhoto` list (any order). Pairs already in the
+    store with the same settings are not computed again; the series is rewritten only when
+    its pairs changed.
+    """
+    from ..camera import Camera
+    from ..store import _monitoring as ms
+    from ..store import utc_text
+    from ..timeseries import pairs_for
+    from ._unit import PairTask, run_pair
+
+    progress_text = progress_text or (lambda s: None)
+    cam = site.camera(cam_id)
+    photos = sorted(photos, key=lambda p: p.time_utc)
+    if options.date_from is not None:
+        photos = [p for p in photos if dt.date.fromisoformat(p.day) >= options.date_from]
+    if options.date_to is not None:
+        photos = [p for p in photos if dt.date.fromisoformat(p.day) <= options.date_to]
+    rs = run_settings(site)
+    pairing = options.pairing or rs["pairing"]
+    k = options.k or rs["k"]
+    creport = {"photos": len(photos), "pairing": pairing, "pairs_computed": 0,
+               "pairs_failed": 0, "series_rows": 0}
+    report.cameras[cam_id] = creport
+    report.days += len({p.day for p in photos})
+    if len(photos) < 2:
+        report.warnings.append({"camera": cam_id, "warning": f"{len(photos)} selected photo(s): "
+                                "a series needs at least two"})
+        return
+    try:
+        epochs = [site.surface_at(p.time_utc) for p in photos]
+    except ConfigError as exc:
+        report.failed.append({"camera": cam_id, "reason": str(exc)})
+        return
+    camera = Camera.load(cam.file)
+    cache_dir = site.root / "cache"
+    n_workers = options.workers or 2
+    dic = _dic_params(site, 1 if n_workers > 1 else None)
+    uniq = {e.id: e for e in epochs}
+    settings = {e: _pair_settings(site, cam, camera, dic, s) for e, s in uniq.items()}
+    epoch_starts = [i for i in range(1, len(photos)) if epochs[i].id != epochs[i - 1].id]
+    pairs = pairs_for(len(photos), pairing, k=k, epoch_starts=epoch_starts)
+    done = {e: ms.done_pairs(store, cam_id, s) for e, s in settings.items()} \
+        if not options.dry_run else {e: {} for e in settings}
+    todo = [(i, j) for i, j in pairs
+            if (photos[i].image, photos[j].image) not in done[epochs[i].id]
+            or done[epochs[i].id][(photos[i].image, photos[j].image)][1] == "failed"]
+    report.pairs_planned += len(todo)
+    creport["pairs_planned"] = len(todo)
+    if options.dry_run:
+        return
+
+    depth = _depth_maps(site, camera, list(uniq.values()), cache_dir, report, cam_id,
+                        progress_text)
+    x, y, in_aoi, anchor = _node_grid(site, cam, camera, dic, depth, store, cache_dir)
+    tasks = []
+    for i, j in todo:
+        ep = epochs[i].id
+        if ep not in depth:
+            continue
+        tasks.append(PairTask(
+            camera_id=cam_id, ref_image=photos[i].image, later_image=photos[j].image,
+            ref_path=str(photos[i].path), later_path=str(photos[j].path),
+            camera_file=str(cam.file), depth_dir=str(depth[ep][1]), epoch=ep,
+            aoi_mask=str(cam.masks["aoi"]) if "aoi" in cam.masks else None,
+            stable_mask=str(cam.masks["stable"]) if "stable" in cam.masks else None,
+            mask_space=cam.mask_space, dic=dic,
+            theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
+            max_shift_px=float(site.stabilise.get("max_shift_px", 10.0)),
+            motion_model=str(site.stabilise.get("model", "translation")),
+            cache_dir=str(cache_dir)))
+    by_name = {p.image: p for p in photos}
+    if tasks:
+        executor, own = _make_executor(options)
+        try:
+            futures = [executor.submit(run_pair, t) for t in tasks]
+            from concurrent.futures import as_completed
+
+            for n_done, fut in enumerate(as_completed(futures), 1):
+                if is_cancelled is not None and is_cancelled():
+                    for f in futures:
+                        f.cancel()
+                    raise CancelledError("the run was cancelled; what is done is kept")
+                out = fut.result()
+                t = out.task
+                ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
+                              utc_text(by_name[t.later_image].time_utc),
+                              settings[t.epoch], utc_text())
+                report.pairs += 1
+                creport["pairs_computed"] += 1
+                if out.status != "done":
+                    creport["pairs_failed"] += 1
+                    report.gaps.append({"camera": cam_id, "day": by_name[t.later_image].day,
+                                        "reason": out.reason})
+                    log.warning("pair %s → %s %s: %s", t.ref_image, t.later_image, out.status,
+                                out.reason)
+                else:
+                    log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image,
+                             t.later_image, out.summary()["ok"], out.summary()["nodes"],
+                             out.seconds)
+                if progress is not None:
+                    progress(100.0 * n_done / len(tasks))
+        finally:
+            if own:
+                executor.shutdown(wait=True, cancel_futures=True)
+    _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
+                  report)
+
+
+def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
+                  report):
+    """Solve the camera's network and rewrite its series when its pairs changed."""
+    from ..store import _monitoring as ms
+    from ..timeseries import solve_network
+
+    done = {}
+    for s in set(settings.values()):
+        done.update({k: v for k, v in ms.done_pairs(store, cam_id, s).items()})
+    used = [(i, j) for i, j in pairs if done.get((photos[i].image, photos[j].image),
+                                                 (None, ""))[1] == "done"]
+    ids = [done[(photos[i].image, photos[j].image)][0] for i, j in used]
+    key = _hash({"pairs": ids, "photos": [p.image for p in photos], "pairing": pairing,
+                 "restart_m": rs["restart_m"]})
+    meta_key = f"series:{cam_id}"
+    if store.meta(meta_key) == key:
+        return
+    ep0 = epochs[0].id
+    xyz0 = ms.node_positions(store, cam_id, ep0)
+    n_nodes = len(xyz0)
+    if n_nodes == 0:
+        return
+    status, d, sig = ms.pair_arrays(store, ids, n_nodes)
+    valid = status == "ok"
+    # a node whose ground moved with a new surface epoch restarts there (re-referenced)
+    restart = np.zeros(n_nodes, dtype=np.int64)
+    prev = xyz0
+    for i in range(1, len(photos)):
+        if epochs[i].id != epochs[i - 1].id:
+            cur = ms.node_positions(store, cam_id, epochs[i].id)
+            if len(cur) == n_nodes:
+                with np.errstate(invalid="ignore"):
+                    moved = np.linalg.norm(cur - prev, axis=1)
+                changed = ~(moved <= rs["restart_m"])   # NaN (no depth on one side) too
+                restart[changed & (restart == 0)] = i
+                prev = cur
+    t0 = photos[0].time_utc
+    t_days = np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos])
+    sol = solve_network(t_days, used, d, sig, valid, restart=restart)
+    vel = sol.velocity_mm_d(t_days)
+    never = _never_status(status)
+    rows = []
+    for ti, p in enumerate(photos):
+        tu = p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        disp = sol.disp_mm[ti]
+        mag = np.linalg.norm(disp, axis=1)
+        for n in range(n_nodes):
+            if not sol.measured[n]:
+                st = never[n]
+            elif sol.interpolated[ti, n]:
+                st = "interpolated"
+            else:
+                st = "ok"
+            rows.append((cam_id, n, epochs[ti].id if ti >= restart[n] or restart[n] == 0
+                         else epochs[0].id, tu, p.day, _fl(disp[n, 0]), _fl(disp[n, 1]),
+                         _fl(disp[n, 2]), _fl(mag[n]), _fl(sol.sigma_mm[ti, n]),
+                         _fl(vel[ti, n]), int(sol.interpolated[ti, n]),
+                         int(sol.start[ti, n] and ti > 0), st, pairing))
+    ms.write_series(store, cam_id, pairing, rows)
+    store.set_meta(meta_key, key)
+    creport["series_rows"] = len(rows)
+    creport["nodes_measured"] = int(sol.measured.sum())
+    creport["nodes_restarted"] = int((restart > 0).sum())
+
+
+def _fl(v):
+    v = float(v)
+    return v if np.isfinite(v) else None
+
+
+def _never_status(status: np.ndarray) -> np.ndarray:
+    """For nodes never valid: their most frequent status over the pairs (masked, theta…)."""
+    P, N = status.shape
+    out = np.full(N, "missing", dtype="U16")
+    if P == 0:
+        return out
+    for n in range(N):
+        vals, counts = np.unique(status[:, n], return_counts=True)
+        out[n] = vals[np.argmax(counts)]
+    return out
+
+
+def _selected_photos(site, store, selection) -> dict:
+    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection."""
+    out: dict = {}
+    for s in selection.selected:
+        g = s.get if isinstance(s, dict) else (lambda k, _s=s: getattr(_s, k))
+        t = g("time_utc")
+        if isinstance(t, str):
+            t = dt.datetime.fromisoformat(t.replace("Z", "+00:00"))
+        path = Path(g("path"))
+        path = path if path.is_absolute() else site.root / path
+        out.setdefault(g("camera"), []).append(SelectedPhoto(
+            camera=g("camera"), day=str(g("day")), image=g("image"), path=path, time_utc=t))
+    return out
+
+
+def run_site(site, options: RunOptions | None = None, progress=None, is_cancelled=None,
+             progress_text=None) -> RunReport:
+    """The whole daily run of a site: ingest → rate → select → pairs → series.
+
+    Incremental and idempotent: what the store already holds is not done again, so a second
+    run does nothing and a run killed at any moment is completed by the next one. Bad input
+    (a corrupt photo, a foggy week, a knocked camera, a missing surface file) is recorded with
+    its reason and the run goes on with the other days and cameras.
+
+    Parameters
+    ----------
+    site : Site
+        The loaded ``site.toml``.
+    options : RunOptions, optional
+    progress : callable, optional
+        Percentage 0–100 of the whole run.
+    is_cancelled : callable, optional
+        Polled between steps and pairs; the run stops with :class:`CancelledError`, keeping
+        what is committed.
+    progress_text : callable, optional
+        Called with a line saying what the run is doing.
+    """
+    from .. import __version__
+    from ..acquisition import ingest_site
+    from ..quality import rate_site, select_daily
+    from ..store import _monitoring as ms
+    from ..store import open_site_store, utc_text
+
+    options = options or RunOptions()
+    t_start = time.perf_counter()
+    say = progress_text or (lambda s: None)
+    report = RunReport(dry_run=options.dry_run)
+    cams = [c.id for c in site.cameras] if options.camera is None else [
+        site.camera(options.camera).id]
+
+    def stage(lo, hi):
+        if progress is None:
+            return None
+        return lambda pct: progress(lo + (hi - lo) * float(pct) / 100.0)
+
+    def check():
+        if is_cancelled is not None and is_cancelled():
+            raise CancelledError("the run was cancelled; what is done is kept")
+
+    with open_site_store(site) as store:
+        run_id = None
+        if not options.dry_run:
+            run_id = ms.start_run(store, __version__, _hash(run_settings(site)),
+                                  options.command, utc_text())
+            report.run_id = run_id
+        outcome = "failed"
+        try:
+            if not options.dry_run:
+                say("ingesting new photos")
+                ing = ingest_site(site, store, progress=stage(0, 10), is_cancelled=is_cancelled)
+                report.cameras["_ingest"] = _plain(ing)
+                check()
+                say("rating photo quality")
+                rate_site(site, store, progress=stage(10, 20), is_cancelled=is_cancelled)
+                check()
+            selection = select_daily(site, store, dry_run=options.dry_run) \
+                if _accepts_dry_run(select_daily) else select_daily(site, store)
+            for g in selection.gaps:
+                gd = g if isinstance(g, dict) else g.__dict__
+                if gd["camera"] in cams:
+                    report.gaps.append({"camera": gd["camera"], "day": str(gd["day"]),
+                                        "reason": _reason_text(gd.get("reasons"))})
+            photos = _selected_photos(site, store, selection)
+            for n, cid in enumerate(cams):
+                check()
+                lo = 20 + 80 * n / len(cams)
+                hi = 20 + 80 * (n + 1) / len(cams)
+                say(f"{cid}: pairs")
+                process_camera(site, store, cid, photos.get(cid, []), options, report,
+                               progress=stage(lo, hi), is_cancelled=is_cancelled,
+                               progress_text=say)
+            outcome = "ok"
+        except CancelledError:
+            outcome = "interrupted"
+            raise
+        finally:
+            report.cameras.pop("_ingest", None)
+            report.seconds = time.perf_counter() - t_start
+            if run_id is not None:
+                events = [(g["camera"], g.get("day"), "gap", g["reason"]) for g in report.gaps]
+                events += [(f.get("camera"), None, "failed", f["reason"]) for f in report.failed]
+                events += [(w.get("camera"), None, "warning", w["warning"])
+                           for w in report.warnings]
+                ms.end_run(store, run_id, outcome, report.to_dict(), utc_text(), events)
+    if progress is not None:
+        progress(100.0)
+    return report
+
+
+def _accepts_dry_run(fn) -> bool:
+    import inspect
+
+    try:
+        return "dry_run" in inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def _reason_text(reasons) -> str:
+    if not reasons:
+        return "no usable photo"
+    if isinstance(reasons, str):
+        try:
+            reasons = json.loads(reasons)
+        except ValueError:
+            return reasons
+    if isinstance(reasons, dict):
+        return "no usable photo: " + ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
+    return str(reasons)
+
+
+def _plain(obj):
+    if obj is None:
+        return None
+    if isinstance(obj, dict):
+        return obj
+    if hasattr(obj, "to_dict"):
+        return obj.to_dict()
+    return {k: v for k, v in getattr(obj, "__dict__", {}).items() if not k.startswith("_")}

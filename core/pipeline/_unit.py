@@ -1,0 +1,139 @@
+"""The unit of work of the monitoring run: one pair of one camera (DESIGN §8).
+
+:func:`run_pair` takes only paths and plain settings (a :class:`PairTask`), so that it runs in
+any worker process — the local pool or a cluster — and returns plain arrays (a
+:class:`PairOutcome`); it writes nothing but the caches it may fill (undistortion maps). The
+client alone writes the store.
+
+Steps (paper §2.2): undistort both photos (the camera's ``K`` and size are kept) → correlate the
+grid on the area of interest → correlate the stable anchors and remove the camera motion →
+project the pixel displacements on the depth map of the pair's surface epoch (θ filter).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["PairTask", "PairOutcome", "run_pair"]
+
+
+@dataclass(frozen=True)
+class PairTask:
+    """Everything a worker needs to compute one pair (paths must be readable by the worker)."""
+
+    camera_id: str
+    ref_image: str                  # file name as delivered (store key)
+    later_image: str
+    ref_path: str                   # originals
+    later_path: str
+    camera_file: str
+    depth_dir: str                  # the surface epoch's depth map (cache folder)
+    epoch: str
+    aoi_mask: str | None
+    stable_mask: str | None
+    mask_space: str                 # "undistorted" | "original"
+    dic: dict = field(default_factory=dict)       # DicParams fields
+    theta_max_deg: float = 70.0
+    max_shift_px: float = 10.0
+    motion_model: str = "translation"
+    cache_dir: str | None = None
+
+
+@dataclass
+class PairOutcome:
+    """What a worker returns: per-node arrays in grid order, the camera motion, a status."""
+
+    task: PairTask
+    status: str                     # done | failed | rejected
+    reason: str = ""
+    u: np.ndarray | None = None
+    v: np.ndarray | None = None
+    ncc: np.ndarray | None = None
+    sigma: np.ndarray | None = None
+    node_status: np.ndarray | None = None
+    d_mm: np.ndarray | None = None          # (N, 3) east, north, up
+    sigma_mm: np.ndarray | None = None
+    motion: dict | None = None
+    seconds: float = 0.0
+
+    def summary(self) -> dict:
+        if self.node_status is None:
+            return {"nodes": 0, "ok": 0, "median_ncc": None}
+        ok = self.node_status == "ok"
+        return {"nodes": int(self.node_status.size), "ok": int(ok.sum()),
+                "median_ncc": float(np.median(self.ncc[ok])) if ok.any() else None}
+
+
+def _mask(path, space, camera, cache_dir):
+    if path is None:
+        return None
+    from ..camera import undistort_image
+    from ..io.images import read_image
+
+    m = read_image(path, grey=True)
+    if space == "original":
+        m = undistort_image(m, camera, cache_dir=cache_dir, interpolation="linear")
+    return m > 0
+
+
+def _stabilise(result, anchors, camera, task: PairTask):
+    """Remove the camera motion measured on the anchors; returns (result, motion dict)."""
+    from ..stabilise import estimate_translation, remove_motion
+
+    motion = estimate_translation(anchors, max_shift_px=task.max_shift_px)
+    d = motion.to_dict()
+    info = {"model": "translation", "params": {"du": d["du"], "dv": d["dv"]},
+            "n_used": d["n_anchors"], "n_rejected": 0, "residual_rms_px": d["spread_px"],
+            "shift_px": float(np.hypot(d["du"], d["dv"])), "recalibrate": d["recalibrate"],
+            "warnings": []}
+    return remove_motion(result, motion), info
+
+
+def run_pair(task: PairTask) -> PairOutcome:
+    """Compute one pair; every expected failure becomes a ``failed``/``rejected`` outcome.
+
+    A :class:`~diphorm.core.errors.DiphormError` (unreadable photo, too few anchors, missing
+    depth map…) is returned as ``failed`` with its message; a camera motion beyond
+    ``max_shift_px`` as ``rejected`` ("recalibrate"). Anything else is a bug and propagates.
+    """
+    from ..camera import Camera, undistort_image
+    from ..dic import DicParams, match_grid
+    from ..errors import DiphormError
+    from ..io.depthmap_io import read_depth_map
+    from ..io.images import read_image
+    from ..projection import project_nodes
+
+    t0 = time.perf_counter()
+    try:
+        camera = Camera.load(task.camera_file)
+        cache = task.cache_dir
+        ref = undistort_image(read_image(task.ref_path, grey=True), camera, cache_dir=cache)
+        later = undistort_image(read_image(task.later_path, grey=True), camera, cache_dir=cache)
+        params = DicParams(**task.dic)
+        aoi = _mask(task.aoi_mask, task.mask_space, camera, cache)
+        result = match_grid(ref, later, params, mask=aoi)
+        motion = None
+        if task.stable_mask is not None:
+            stable = _mask(task.stable_mask, task.mask_space, camera, cache)
+            anchors = match_grid(ref, later, params, mask=stable)
+            result, motion = _stabilise(result, anchors, camera, task)
+        depth = read_depth_map(task.depth_dir)
+        nodes = project_nodes(result, depth, theta_max_deg=task.theta_max_deg)
+    except DiphormError as exc:
+        return PairOutcome(task=task, status="failed", reason=str(exc).splitlines()[0],
+                           seconds=time.perf_counter() - t0)
+    out = PairOutcome(
+        task=task, status="done", u=nodes.u, v=nodes.v, ncc=nodes.ncc, sigma=nodes.sigma,
+        node_status=np.asarray(nodes.status).astype(str),
+        d_mm=np.column_stack([nodes.de_mm, nodes.dn_mm, nodes.dz_mm]),
+        sigma_mm=nodes.sigma_mm, motion=motion, seconds=time.perf_counter() - t0)
+    if motion is not None and motion["recalibrate"]:
+        out.status = "rejected"
+        out.reason = (f"the camera moved {motion['shift_px']:.1f} px between "
+                      f"{Path(task.ref_path).name} and {Path(task.later_path).name}, more than "
+                      f"stabilise.max_shift_px = {task.max_shift_px:g}: recalibrate the camera")
+    return out

@@ -1,0 +1,280 @@
+"""The monitoring run's tables (store migration 3): camera motion, pairs, nodes, series.
+
+* ``pairs`` — one row per computed pair of one camera (its two photos, the settings it was
+  computed with, its outcome); ``UNIQUE(camera, ref_image, later_image, settings)`` is what
+  makes a second run do nothing.
+* ``pair_nodes`` — every node of every pair: pixel displacement, NCC, σ, status, and the 3D
+  displacement (mm) on the depth map of the pair's surface epoch.
+* ``camera_motion`` — the camera motion measured on the stable anchors of each pair.
+* ``nodes`` — the Eulerian node grid of each camera and surface epoch as a PointZ layer in the
+  site CRS (QGIS opens it directly); ``series`` — the cumulative time series of every node,
+  related to ``nodes`` by ``(camera, node_id)``.
+* ``run_events`` — gaps, failures and warnings of each run, with their reasons.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+
+from ._gpkg import register_attributes, register_points
+
+__all__ = ["migration_v3"]
+
+
+def _script(conn: sqlite3.Connection, sql: str) -> None:
+    """Run ``;``-separated statements inside the open transaction (``executescript`` would
+    commit it first). Comments start with ``--`` and hold no ``;``."""
+    lines = [ln.split("--", 1)[0] for ln in sql.splitlines()]
+    for stmt in "\n".join(lines).split(";"):
+        if stmt.strip():
+            conn.execute(stmt)
+
+
+def migration_v3(conn: sqlite3.Connection) -> None:
+    srs_row = conn.execute("SELECT value FROM diphorm_meta WHERE key = 'srs_id'").fetchone()
+    srs_id = int(srs_row[0]) if srs_row is not None else -1
+    _script(conn, """
+    CREATE TABLE pairs (
+        id INTEGER PRIMARY KEY,
+        camera TEXT NOT NULL,
+        ref_image TEXT NOT NULL,          -- file names as delivered
+        later_image TEXT NOT NULL,
+        ref_time_utc TEXT NOT NULL,
+        later_time_utc TEXT NOT NULL,
+        epoch TEXT,                       -- surface epoch of the projection
+        settings TEXT NOT NULL,           -- hash of camera, surface, DIC/stabilise/projection
+        status TEXT NOT NULL,             -- done | failed | rejected
+        reason TEXT,
+        n_nodes INTEGER, n_ok INTEGER, median_ncc REAL,
+        seconds REAL,
+        computed_utc TEXT NOT NULL,
+        UNIQUE (camera, ref_image, later_image, settings));
+    CREATE TABLE pair_nodes (
+        id INTEGER PRIMARY KEY,
+        pair_id INTEGER NOT NULL REFERENCES pairs(id) ON DELETE CASCADE,
+        node_id INTEGER NOT NULL,
+        u_px REAL, v_px REAL, ncc REAL, sigma_px REAL,
+        status TEXT NOT NULL,
+        de_mm REAL, dn_mm REAL, dz_mm REAL, sigma_mm REAL,
+        UNIQUE (pair_id, node_id));
+    CREATE TABLE camera_motion (
+        id INTEGER PRIMARY KEY,
+        pair_id INTEGER NOT NULL UNIQUE REFERENCES pairs(id) ON DELETE CASCADE,
+        model TEXT NOT NULL,
+        params TEXT,                      -- JSON
+        n_used INTEGER, n_rejected INTEGER,
+        residual_rms_px REAL,
+        shift_px REAL,
+        recalibrate INTEGER NOT NULL DEFAULT 0,
+        warnings TEXT);                   -- JSON list
+    CREATE TABLE nodes (
+        fid INTEGER PRIMARY KEY,
+        geom POINT,
+        camera TEXT NOT NULL, epoch TEXT NOT NULL, node_id INTEGER NOT NULL,
+        col REAL NOT NULL, row REAL NOT NULL,
+        x REAL, y REAL, z REAL, theta_deg REAL, gsd_m REAL,
+        in_aoi INTEGER NOT NULL, anchor INTEGER NOT NULL,
+        UNIQUE (camera, epoch, node_id));
+    CREATE TABLE series (
+        fid INTEGER PRIMARY KEY,
+        camera TEXT NOT NULL, node_id INTEGER NOT NULL, epoch TEXT NOT NULL,
+        time_utc TEXT NOT NULL, day TEXT NOT NULL,
+        de_mm REAL, dn_mm REAL, dz_mm REAL, mag_mm REAL, sigma_mm REAL, vel_mm_d REAL,
+        interpolated INTEGER NOT NULL, restart INTEGER NOT NULL,
+        status TEXT NOT NULL,
+        pairing TEXT NOT NULL,
+        UNIQUE (camera, node_id, time_utc));
+    CREATE INDEX series_camera_node ON series (camera, node_id);
+    CREATE TABLE run_events (
+        id INTEGER PRIMARY KEY,
+        run_id INTEGER REFERENCES runs(id),
+        camera TEXT, day TEXT,
+        kind TEXT NOT NULL,               -- gap | failed | warning
+        reason TEXT NOT NULL);
+    """)
+    register_attributes(conn, "pairs", "DIPHORM: the computed photo pairs of each camera")
+    register_attributes(conn, "pair_nodes", "DIPHORM: node displacements of every pair")
+    register_attributes(conn, "camera_motion", "DIPHORM: camera motion on the stable anchors")
+    register_points(conn, "nodes", srs_id, description="DIPHORM: the Eulerian node grid "
+                    "(camera, surface epoch) in the site CRS")
+    register_attributes(conn, "series", "DIPHORM: cumulative displacement of every node "
+                        "(related to nodes by camera, node_id)")
+    register_attributes(conn, "run_events", "DIPHORM: gaps, failures and warnings of the runs")
+
+
+# ---------------------------------------------------------------------------- the run's rows
+# (the pipeline calls these; every SQL statement of the run is here)
+import json as _json  # noqa: E402
+
+import numpy as _np  # noqa: E402
+
+
+def _f(a):
+    """float or None (NaN → NULL) for SQLite."""
+    a = float(a)
+    return a if _np.isfinite(a) else None
+
+
+def done_pairs(store, camera: str, settings: str) -> dict:
+    """``{(ref_image, later_image): (pair_id, status)}`` of a camera's computed pairs."""
+    rows = store.query("SELECT id, ref_image, later_image, status FROM pairs WHERE camera = ? "
+                       "AND settings = ?", (camera, settings))
+    return {(r["ref_image"], r["later_image"]): (r["id"], r["status"]) for r in rows}
+
+
+def write_pair(store, outcome, ref_time_utc: str, later_time_utc: str, settings: str,
+               computed_utc: str) -> int:
+    """Insert one pair's row, its node rows and its camera motion in one transaction.
+
+    A pair already there with the same key is replaced (a failed pair computed again).
+    """
+    t = outcome.task
+    s = outcome.summary()
+    with store.transaction() as conn:
+        conn.execute("DELETE FROM pairs WHERE camera = ? AND ref_image = ? AND later_image = ? "
+                     "AND settings = ?", (t.camera_id, t.ref_image, t.later_image, settings))
+        cur = conn.execute(
+            "INSERT INTO pairs (camera, ref_image, later_image, ref_time_utc, later_time_utc, "
+            "epoch, settings, status, reason, n_nodes, n_ok, median_ncc, seconds, computed_utc) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (t.camera_id, t.ref_image, t.later_image, ref_time_utc, later_time_utc, t.epoch,
+             settings, outcome.status, outcome.reason or None, s["nodes"], s["ok"],
+             s["median_ncc"], round(outcome.seconds, 3), computed_utc))
+        pid = cur.lastrowid
+        if outcome.node_status is not None:
+            d = outcome.d_mm
+            conn.executemany(
+                "INSERT INTO pair_nodes (pair_id, node_id, u_px, v_px, ncc, sigma_px, status, "
+                "de_mm, dn_mm, dz_mm, sigma_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [(pid, i, _f(outcome.u[i]), _f(outcome.v[i]), _f(outcome.ncc[i]),
+                  _f(outcome.sigma[i]), str(outcome.node_status[i]), _f(d[i, 0]), _f(d[i, 1]),
+                  _f(d[i, 2]), _f(outcome.sigma_mm[i])) for i in range(len(outcome.u))])
+        m = outcome.motion
+        if m is not None:
+            conn.execute(
+                "INSERT INTO camera_motion (pair_id, model, params, n_used, n_rejected, "
+                "residual_rms_px, shift_px, recalibrate, warnings) VALUES (?, ?, ?, ?, ?, ?, "
+                "?, ?, ?)",
+                (pid, m["model"], _json.dumps(m.get("params")), m.get("n_used"),
+                 m.get("n_rejected"), _f(m.get("residual_rms_px", float("nan"))),
+                 _f(m.get("shift_px", float("nan"))), int(bool(m.get("recalibrate"))),
+                 _json.dumps(m.get("warnings", []))))
+    return pid
+
+
+def pair_arrays(store, pair_ids, n_nodes: int):
+    """Stacked node arrays of pairs: ``(status (P, N) str, d_mm (P, N, 3), sigma_mm (P, N))``."""
+    P = len(pair_ids)
+    status = _np.full((P, n_nodes), "missing", dtype="U16")
+    d = _np.full((P, n_nodes, 3), _np.nan)
+    sig = _np.full((P, n_nodes), _np.nan)
+    for k, pid in enumerate(pair_ids):
+        rows = store.query("SELECT node_id, status, de_mm, dn_mm, dz_mm, sigma_mm FROM "
+                           "pair_nodes WHERE pair_id = ? ORDER BY node_id", (pid,))
+        if not rows:
+            continue
+        a = _np.array([(r[0], r[2], r[3], r[4], r[5]) for r in rows], dtype=_np.float64)
+        idx = a[:, 0].astype(int)
+        status[k, idx] = [r[1] for r in rows]
+        d[k, idx] = a[:, 1:4]
+        sig[k, idx] = a[:, 4]
+    return status, d, sig
+
+
+def has_nodes(store, camera: str, epoch: str) -> bool:
+    return bool(store.query("SELECT 1 FROM nodes WHERE camera = ? AND epoch = ? LIMIT 1",
+                            (camera, epoch)))
+
+
+def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, in_aoi,
+                anchor) -> None:
+    """The node grid of one camera and surface epoch (PointZ; empty point without depth)."""
+    from ._gpkg import point_blob, update_extent
+
+    sid = store.srs_id if store.srs_id is not None else -1
+    with store.transaction() as conn:
+        conn.execute("DELETE FROM nodes WHERE camera = ? AND epoch = ?", (camera, epoch))
+        conn.executemany(
+            "INSERT INTO nodes (geom, camera, epoch, node_id, col, row, x, y, z, theta_deg, "
+            "gsd_m, in_aoi, anchor) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            [(point_blob(xyz[i, 0], xyz[i, 1], xyz[i, 2], sid), camera, epoch, i,
+              float(cols[i]), float(rows_px[i]), _f(xyz[i, 0]), _f(xyz[i, 1]), _f(xyz[i, 2]),
+              _f(theta[i]), _f(gsd[i]), int(in_aoi[i]), int(anchor[i]))
+             for i in range(len(cols))])
+        ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
+        if ext[0] is not None:
+            update_extent(conn, "nodes", *ext)
+
+
+def node_positions(store, camera: str, epoch: str):
+    """``xyz (N, 3)`` of a camera's nodes on an epoch's surface (NaN without depth)."""
+    rows = store.query("SELECT node_id, x, y, z FROM nodes WHERE camera = ? AND epoch = ? "
+                       "ORDER BY node_id", (camera, epoch))
+    a = _np.array([[_np.nan if v is None else v for v in r] for r in rows], dtype=float)
+    return a[:, 1:4] if a.size else _np.zeros((0, 3))
+
+
+def write_series(store, camera: str, pairing: str, rows) -> None:
+    """Replace a camera's time series with ``rows`` (tuples in the ``series`` column order)."""
+    with store.transaction() as conn:
+        conn.execute("DELETE FROM series WHERE camera = ?", (camera,))
+        conn.executemany(
+            "INSERT INTO series (camera, node_id, epoch, time_utc, day, de_mm, dn_mm, dz_mm, "
+            "mag_mm, sigma_mm, vel_mm_d, interpolated, restart, status, pairing) VALUES "
+            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+
+
+def start_run(store, version: str, settings_hash: str, command: str, started_utc: str) -> int:
+    with store.transaction() as conn:
+        return conn.execute("INSERT INTO runs (started_utc, version, settings_hash, command) "
+                            "VALUES (?, ?, ?, ?)",
+                            (started_utc, version, settings_hash, command)).lastrowid
+
+
+def end_run(store, run_id: int, outcome: str, summary: dict, ended_utc: str,
+            events=()) -> None:
+    with store.transaction() as conn:
+        conn.executemany("INSERT INTO run_events (run_id, camera, day, kind, reason) VALUES "
+                         "(?, ?, ?, ?, ?)", [(run_id, *e) for e in events])
+        conn.execute("UPDATE runs SET ended_utc = ?, outcome = ?, summary = ? WHERE id = ?",
+                     (ended_utc, outcome, _json.dumps(summary, default=str), run_id))
+
+
+def series_arrays(store, camera: str):
+    """A camera's series as arrays: ``times (T,) str``, ``disp (T, N, 3)``, ``status (T, N)``,
+    ``restart (N,) bool``, ``sigma (T, N)``; node ids are 0…N−1."""
+    times = [r[0] for r in store.query("SELECT DISTINCT time_utc FROM series WHERE camera = ? "
+                                       "ORDER BY time_utc", (camera,))]
+    n = store.query("SELECT max(node_id) FROM series WHERE camera = ?", (camera,))[0][0]
+    N = 0 if n is None else int(n) + 1
+    T = len(times)
+    disp = _np.full((T, N, 3), _np.nan)
+    sig = _np.full((T, N), _np.nan)
+    status = _np.full((T, N), "missing", dtype="U16")
+    restart = _np.zeros(N, bool)
+    ti = {t: i for i, t in enumerate(times)}
+    for r in store.query("SELECT time_utc, node_id, de_mm, dn_mm, dz_mm, sigma_mm, status, "
+                         "restart FROM series WHERE camera = ?", (camera,)):
+        i, k = ti[r[0]], int(r[1])
+        disp[i, k] = [_np.nan if v is None else v for v in (r[2], r[3], r[4])]
+        sig[i, k] = _np.nan if r[5] is None else r[5]
+        status[i, k] = r[6]
+        restart[k] |= bool(r[7])
+    return times, disp, status, restart, sig
+
+
+def node_table(store, camera: str, epoch: str):
+    """``{column: array}`` of a camera's nodes on one epoch, ordered by node id."""
+    rows = store.query("SELECT node_id, col, row, x, y, z, theta_deg, gsd_m, in_aoi, anchor "
+                       "FROM nodes WHERE camera = ? AND epoch = ? ORDER BY node_id",
+                       (camera, epoch))
+    names = ("node_id", "col", "row", "x", "y", "z", "theta_deg", "gsd_m", "in_aoi", "anchor")
+    a = _np.array([[_np.nan if v is None else v for v in r] for r in rows], dtype=float)
+    return {k: (a[:, i] if a.size else _np.zeros(0)) for i, k in enumerate(names)}
+
+
+def first_epoch(store, camera: str) -> str | None:
+    """The surface epoch of a camera's first series date."""
+    r = store.query("SELECT epoch FROM series WHERE camera = ? AND restart = 0 ORDER BY time_utc "
+                    "LIMIT 1", (camera,))
+    return r[0][0] if r else None
