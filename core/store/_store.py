@@ -104,14 +104,14 @@ class Store:
                              "give another path")
         store = cls(path, conn, None, None)
         try:
-            store._migrate(migrations)
+            store._migrate(migrations, crs)
             store._bind_crs(crs)
         except BaseException:
             conn.close()
             raise
         return store
 
-    def _migrate(self, migrations) -> None:
+    def _migrate(self, migrations, crs: str | None = None) -> None:
         known = latest_version(migrations)
         have = self._applied_version()
         if have > known:
@@ -130,6 +130,9 @@ class Store:
                 m.apply(conn)
                 conn.execute("INSERT INTO diphorm_migrations VALUES (?, ?, ?)",
                              (m.version, m.name, utc_text()))
+            if m.version == 1:
+                # later migrations register layers in the site CRS: bind it first
+                self._bind_crs(crs)
 
     def _applied_version(self) -> int:
         if not self._has_table("diphorm_migrations"):
