@@ -220,9 +220,10 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     pairs = pairs_for(len(photos), pairing, k=k, epoch_starts=epoch_starts)
     done = {e: ms.done_pairs(store, cam_id, s) for e, s in settings.items()} \
         if not options.dry_run else {e: {} for e in settings}
+    # a pair in the store is never computed again, failed ones included (their reason is
+    # recorded; a new photo or new settings make new pairs)
     todo = [(i, j) for i, j in pairs
-            if (photos[i].image, photos[j].image) not in done[epochs[i].id]
-            or done[epochs[i].id][(photos[i].image, photos[j].image)][1] == "failed"]
+            if (photos[i].image, photos[j].image) not in done[epochs[i].id]]
     report.pairs_planned += len(todo)
     creport["pairs_planned"] = len(todo)
     if options.dry_run:
@@ -367,11 +368,13 @@ def _never_status(status: np.ndarray) -> np.ndarray:
     return out
 
 
-def _selected_photos(site, store, selection) -> dict:
-    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection."""
+def _selected_photos(site, selected) -> dict:
+    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection (rank 0 only)."""
     out: dict = {}
-    for s in selection.selected:
-        g = s.get if isinstance(s, dict) else (lambda k, _s=s: getattr(_s, k))
+    for s in selected:
+        g = s.get if isinstance(s, dict) else (lambda k, _s=s: getattr(_s, k, None))
+        if (g("rank") or 0) != 0:
+            continue
         t = g("time_utc")
         if isinstance(t, str):
             t = dt.datetime.fromisoformat(t.replace("Z", "+00:00"))
@@ -442,14 +445,17 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                 say("rating photo quality")
                 rate_site(site, store, progress=stage(10, 20), is_cancelled=is_cancelled)
                 check()
-            selection = select_daily(site, store, dry_run=options.dry_run) \
-                if _accepts_dry_run(select_daily) else select_daily(site, store)
-            for g in selection.gaps:
+                say("selecting the best photo of each day")
+                selection = select_daily(site, store)
+                selected, gaps = selection.selected, selection.gaps
+            else:
+                selected, gaps = ms.stored_selection(store)
+            for g in gaps:
                 gd = g if isinstance(g, dict) else g.__dict__
                 if gd["camera"] in cams:
                     report.gaps.append({"camera": gd["camera"], "day": str(gd["day"]),
                                         "reason": _reason_text(gd.get("reasons"))})
-            photos = _selected_photos(site, store, selection)
+            photos = _selected_photos(site, selected)
             for n, cid in enumerate(cams):
                 check()
                 lo = 20 + 80 * n / len(cams)
@@ -474,15 +480,6 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
     if progress is not None:
         progress(100.0)
     return report
-
-
-def _accepts_dry_run(fn) -> bool:
-    import inspect
-
-    try:
-        return "dry_run" in inspect.signature(fn).parameters
-    except (TypeError, ValueError):
-        return False
 
 
 def _reason_text(reasons) -> str:

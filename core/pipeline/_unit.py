@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -68,6 +69,14 @@ class PairOutcome:
                 "median_ncc": float(np.median(self.ncc[ok])) if ok.any() else None}
 
 
+@lru_cache(maxsize=2)
+def _depth_map(folder: str):
+    """A worker keeps the depth maps it read (a process computes many pairs of one epoch)."""
+    from ..io.depthmap_io import read_depth_map
+
+    return read_depth_map(folder)
+
+
 def _mask(path, space, camera, cache_dir):
     if path is None:
         return None
@@ -103,7 +112,6 @@ def run_pair(task: PairTask) -> PairOutcome:
     from ..camera import Camera, undistort_image
     from ..dic import DicParams, match_grid
     from ..errors import DiphormError
-    from ..io.depthmap_io import read_depth_map
     from ..io.images import read_image
     from ..projection import project_nodes
 
@@ -121,7 +129,7 @@ def run_pair(task: PairTask) -> PairOutcome:
             stable = _mask(task.stable_mask, task.mask_space, camera, cache)
             anchors = match_grid(ref, later, params, mask=stable)
             result, motion = _stabilise(result, anchors, camera, task)
-        depth = read_depth_map(task.depth_dir)
+        depth = _depth_map(task.depth_dir)
         nodes = project_nodes(result, depth, theta_max_deg=task.theta_max_deg)
     except DiphormError as exc:
         return PairOutcome(task=task, status="failed", reason=str(exc).splitlines()[0],

@@ -278,3 +278,19 @@ def first_epoch(store, camera: str) -> str | None:
     r = store.query("SELECT epoch FROM series WHERE camera = ? AND restart = 0 ORDER BY time_utc "
                     "LIMIT 1", (camera,))
     return r[0][0] if r else None
+
+
+def stored_selection(store):
+    """The daily selection as the quality stage left it: ``(selected, gaps)`` lists of dicts
+    (``camera, day, rank, image, image_id, rating, time_utc, path``; ``camera, day,
+    reasons``). Empty before the first run."""
+    have = {r[0] for r in store.query("SELECT name FROM sqlite_master WHERE type = 'table'")}
+    if not {"selections", "images", "gaps"} <= have:
+        return [], []
+    sel = [dict(r) for r in store.query(
+        "SELECT s.camera AS camera, s.day AS day, s.rank AS rank, s.rating AS rating, "
+        "i.id AS image_id, i.name AS image, i.time_utc AS time_utc, i.path AS path "
+        "FROM selections s JOIN images i ON i.id = s.image_id ORDER BY s.camera, s.day, s.rank")]
+    gaps = [dict(r) for r in store.query("SELECT camera, day, reasons FROM gaps ORDER BY "
+                                         "camera, day")]
+    return sel, gaps

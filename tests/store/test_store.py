@@ -136,13 +136,13 @@ def _points_store(path):
     pts = [(296180.123, 5140760.456, 812.5), (296190.0, 5140770.0, 815.0),
            (float("nan"), float("nan"), float("nan"))]
     with store.transaction() as conn:
-        conn.execute("CREATE TABLE nodes (fid INTEGER PRIMARY KEY, geom POINT, node_id INTEGER, "
+        conn.execute("CREATE TABLE test_points (fid INTEGER PRIMARY KEY, geom POINT, node_id INTEGER, "
                      "label TEXT)")
-        register_points(conn, "nodes", store.srs_id, description="test nodes")
+        register_points(conn, "test_points", store.srs_id, description="test nodes")
         for i, (x, y, z) in enumerate(pts):
-            conn.execute("INSERT INTO nodes (geom, node_id, label) VALUES (?, ?, ?)",
+            conn.execute("INSERT INTO test_points (geom, node_id, label) VALUES (?, ?, ?)",
                          (point_blob(x, y, z, store.srs_id), i, f"n{i}"))
-        update_extent(conn, "nodes", 296180.123, 5140760.456, 296190.0, 5140770.0)
+        update_extent(conn, "test_points", 296180.123, 5140760.456, 296190.0, 5140770.0)
     store.close()
     return pts
 
@@ -151,7 +151,7 @@ def test_point_layer_reads_back_through_gdal_with_crs_and_float64_coordinates(tm
     gpd = pytest.importorskip("geopandas")
     path = tmp_path / "s.gpkg"
     pts = _points_store(path)
-    gdf = gpd.read_file(path, layer="nodes")
+    gdf = gpd.read_file(path, layer="test_points")
     assert gdf.crs.to_epsg() == 32633
     assert len(gdf) == 3
     # float64 all the way: millimetres survive at UTM eastings
@@ -170,7 +170,7 @@ def test_ogrinfo_opens_the_store_without_a_warning(tmp_path):
     proc = subprocess.run(["ogrinfo", "-so", "-al", str(path)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "Warning" not in proc.stderr and "ERROR" not in proc.stderr, proc.stderr
-    assert "Feature Count: 3" in proc.stdout
+    assert "Feature Count: 3" in proc.stdout.split("Layer name: test_points")[1]
     assert "Point Z" in proc.stdout or "3D Point" in proc.stdout
     assert "32633" in proc.stdout
     assert "runs" in proc.stdout   # the attribute table is listed too
