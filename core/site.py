@@ -53,8 +53,15 @@ STABILISE_KEYS = {
     "model": ((str,), lambda v: v in ("rigid", "similarity", "translation"),
               '"translation", "rigid" or "similarity"'),
 }
+RUN_KEYS = {
+    "pairing": ((str,), lambda v: v in ("consecutive", "reference", "network"),
+                '"consecutive", "reference" or "network"'),
+    "k": ((int,), lambda v: 1 <= v <= 30, "an integer 1–30"),
+    "restart_m": _POS_NUM,
+    "workers": _POS_INT,
+}
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
-            "targets", "dic", "projection", "quality", "stabilise", "truth", "generator"}
+            "targets", "dic", "projection", "quality", "stabilise", "run", "truth", "generator"}
 
 
 @dataclass
@@ -104,7 +111,7 @@ class Site:
         The ``site.toml`` itself.
     surfaces : list of SurfaceEntry
         Sorted by ``valid_from`` (UTC-aware).
-    dic, projection, quality, stabilise : dict
+    dic, projection, quality, stabilise, run : dict
         Validated parameter tables (only keys that were given).
     rois, targets, truth, generator : dict or None
         As in the file, paths resolved for ``rois.file``, ``targets.points``,
@@ -130,6 +137,7 @@ class Site:
     truth: dict | None
     generator: dict | None
     raw: dict
+    run: dict = field(default_factory=dict)
 
     @property
     def tz(self):
@@ -404,4 +412,5 @@ def load_site(path, check_files: bool = True) -> Site:
         projection=ck.params(doc.get("projection"), PROJECTION_KEYS, "projection"),
         quality=ck.params(doc.get("quality"), QUALITY_KEYS, "quality"),
         stabilise=ck.params(doc.get("stabilise"), STABILISE_KEYS, "stabilise"),
-        truth=truth, generator=generator, raw=doc)
+        truth=truth, generator=generator, raw=doc,
+        run=ck.params(doc.get("run"), RUN_KEYS, "run"))

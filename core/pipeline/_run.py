@@ -86,9 +86,9 @@ def _file_hash(path) -> str | None:
 
 def run_settings(site) -> dict:
     """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``."""
-    r = dict(site.raw.get("run", {}) or {})
+    r = getattr(site, "run", None) or {}
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
-            "restart_m": float(r.get("restart_m", 0.25))}
+            "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers")}
 
 
 def _dic_params(site, workers_per_unit):
@@ -112,14 +112,18 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
     })
 
 
-def _make_executor(options: RunOptions):
+def _n_workers(site, options: RunOptions) -> int:
+    import os
+
+    return int(options.workers or run_settings(site)["workers"] or min(2, os.cpu_count() or 1))
+
+
+def _make_executor(options: RunOptions, n: int):
     """The executor of the units (DESIGN §8): local processes, or one in-process thread."""
     if options.executor is not None:
         return options.executor, False
-    import os
     from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
-    n = options.workers or min(2, os.cpu_count() or 1)
     if n <= 1:
         return ThreadPoolExecutor(max_workers=1), True
     import multiprocessing as mp
@@ -212,7 +216,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         return
     camera = Camera.load(cam.file)
     cache_dir = site.root / "cache"
-    n_workers = options.workers or 2
+    n_workers = _n_workers(site, options)
     dic = _dic_params(site, 1 if n_workers > 1 else None)
     uniq = {e.id: e for e in epochs}
     settings = {e: _pair_settings(site, cam, camera, dic, s) for e, s in uniq.items()}
@@ -250,7 +254,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:
-        executor, own = _make_executor(options)
+        executor, own = _make_executor(options, n_workers)
         try:
             futures = [executor.submit(run_pair, t) for t in tasks]
             from concurrent.futures import as_completed
