@@ -106,7 +106,9 @@ def run_command(args):
     from ..site import load_site
     from . import CommandResult, Progress
 
-    site = load_site(args.site)
+    # missing files (a surface, a mask) must not stop the other days and cameras: the run
+    # reports each one where it is needed
+    site = load_site(args.site, check_files=False)
     quiet = args.quiet or args.json
     bar = Progress("run", quiet=quiet)
     interactive = not quiet and sys.stderr.isatty()

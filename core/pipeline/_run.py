@@ -465,9 +465,17 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                 lo = 20 + 80 * n / len(cams)
                 hi = 20 + 80 * (n + 1) / len(cams)
                 say(f"{cid}: pairs")
-                process_camera(site, store, cid, photos.get(cid, []), options, report,
-                               progress=stage(lo, hi), is_cancelled=is_cancelled,
-                               progress_text=say)
+                try:
+                    process_camera(site, store, cid, photos.get(cid, []), options, report,
+                                   progress=stage(lo, hi), is_cancelled=is_cancelled,
+                                   progress_text=say)
+                except CancelledError:
+                    raise
+                except DiphormError as exc:
+                    # a camera whose file, masks or photos are unusable: the others go on
+                    msg = str(exc).splitlines()[0]
+                    report.failed.append({"camera": cid, "reason": msg})
+                    log.error("camera %s failed: %s", cid, msg)
             outcome = "ok"
         except CancelledError:
             outcome = "interrupted"

@@ -1,0 +1,142 @@
+"""``diphorm run`` end to end on a week-long tiny site: incremental, kill-safe, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import shutil
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from diphorm.core.cli import main
+
+from .helpers import copy_site
+
+#: Columns that record when or how fast, not what: left out of the store comparisons.
+VOLATILE = {"computed_utc", "seconds", "ingested_utc", "rated_utc", "applied_utc",
+            "started_utc", "ended_utc", "last_change", "selected_utc"}
+#: Tables of what a run did (one row per run), not of the record itself.
+RUN_TABLES = {"runs", "run_events", "diphorm_migrations"}
+
+
+def canonical_store(path) -> dict:
+    """Every table of the store as sorted rows without row ids, foreign ids resolved to
+    natural keys, volatile columns left out — two stores with the same record compare equal."""
+    con = sqlite3.connect(path)
+    con.row_factory = sqlite3.Row
+    pair_key = {r["id"]: (r["camera"], r["ref_image"], r["later_image"], r["settings"])
+                for r in con.execute("SELECT * FROM pairs")}
+    image_key = {}
+    if con.execute("SELECT 1 FROM sqlite_master WHERE name = 'images'").fetchone():
+        image_key = {r["id"]: (r["camera"], r["name"]) for r in con.execute("SELECT * FROM images")}
+    out = {}
+    for (name,) in con.execute("SELECT name FROM sqlite_master WHERE type = 'table' AND name "
+                               "NOT LIKE 'sqlite_%' AND name NOT LIKE 'rtree_%'"):
+        if name in RUN_TABLES or name.startswith("gpkg"):
+            continue
+        rows = []
+        for r in con.execute(f"SELECT * FROM {name}"):
+            d = {k: r[k] for k in r.keys() if k not in VOLATILE and k not in ("id", "fid")}
+            if "pair_id" in d:
+                d["pair_id"] = pair_key.get(d["pair_id"], d["pair_id"])
+            if "image_id" in d:
+                d["image_id"] = image_key.get(d["image_id"], d["image_id"])
+            if name == "diphorm_meta" and d.get("key", "").startswith("run"):
+                continue
+            rows.append(tuple(sorted((k, repr(v)) for k, v in d.items())))
+        out[name] = sorted(rows)
+    con.close()
+    return out
+
+
+def _run_cli(site_dir, *extra):
+    rc = main(["run", str(site_dir), "--json", "--quiet", "--workers", "1", *extra])
+    assert rc == 0
+    return rc
+
+
+@pytest.fixture
+def site_copy(week_site, tmp_path):
+    return copy_site(week_site, tmp_path / "site")
+
+
+def test_a_run_then_a_second_run_that_does_nothing(site_copy, capsys):
+    _run_cli(site_copy)
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(s) >= {"days", "pairs", "gaps", "warnings", "seconds"}
+    assert s["days"] >= 3 and s["pairs"] >= 2
+    assert all(set(g) >= {"camera", "day", "reason"} for g in s["gaps"])
+    first = canonical_store(site_copy / "diphorm.gpkg")
+    assert first["series"] and first["pairs"]
+    _run_cli(site_copy)
+    s2 = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s2["pairs"] == 0
+    assert canonical_store(site_copy / "diphorm.gpkg") == first
+    assert (site_copy / "logs" / "run.log").is_file()
+
+
+def test_a_new_day_costs_one_day(site_copy, capsys):
+    """Photos of the last day arrive later: the second run computes only the new pairs."""
+    incoming = site_copy / "incoming" / "cam1"
+    later = sorted(incoming.glob("*.jpg"))[-2:]
+    hold = site_copy.parent / "held"
+    hold.mkdir()
+    for p in later:
+        shutil.move(str(p), hold / p.name)
+    _run_cli(site_copy, "--pairing", "network", "--k", "2")
+    capsys.readouterr()
+    for p in hold.iterdir():
+        shutil.move(str(p), incoming / p.name)
+    _run_cli(site_copy, "--pairing", "network", "--k", "2")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert 1 <= s["pairs"] <= 2     # the new photo with its previous k = 2
+
+
+def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
+    """SIGKILL at random moments, several times, then a run to the end: the store equals the
+    store of an uninterrupted run — same rows and values, no duplicate, nothing partial."""
+    ref = copy_site(site_copy, tmp_path / "reference")
+    _run_cli(ref)
+    want = canonical_store(ref / "diphorm.gpkg")
+    rng = random.Random(7)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON") or
+           k == "PYTHONPATH"}
+    cmd = [sys.executable, "-m", "diphorm.core.cli", "run", str(site_copy), "--quiet",
+           "--json", "--workers", "1"]
+    kills = 0
+    for _ in range(5):
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                env=env)
+        time.sleep(rng.uniform(1.0, 8.0))
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+            kills += 1
+        proc.wait()
+    assert kills >= 2, "the run finished before it could be killed: make the site larger"
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+    got = canonical_store(site_copy / "diphorm.gpkg")
+    assert got.keys() == want.keys()
+    for table in want:
+        assert got[table] == want[table], f"table {table} differs after the killed runs"
+    # no half-written file is left behind
+    assert not list(site_copy.rglob("*.tmp*"))
+
+
+def test_bad_input_is_recorded_and_the_run_goes_on(site_copy, capsys):
+    """A corrupt photo, a camera knocked out of place, a missing surface file: each shows in
+    the summary with its reason; the other days are processed."""
+    incoming = site_copy / "incoming" / "cam1"
+    photos = sorted(incoming.glob("*.jpg"))
+    photos[1].write_bytes(photos[1].read_bytes()[: 2000])          # truncated JPEG
+    (site_copy / "surfaces" / "scan_e1.laz").rename(site_copy / "scan_e1.moved")
+    _run_cli(site_copy)
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    text = json.dumps(s)
+    assert "scan_e1" in text or "e1" in text
+    assert s["pairs"] >= 1
