@@ -13,6 +13,7 @@ from .coregister_clouds import CoregisterCloudsAlgorithm
 from .image_displacement import ImageDisplacementAlgorithm
 from .import_camera import ImportCameraAlgorithm
 from .project_displacements import ProjectDisplacementsAlgorithm
+from .run_monitoring import RunMonitoringAlgorithm
 from .undistort_images import UndistortImagesAlgorithm
 
 ICON = str(Path(__file__).resolve().parent.parent / "icon.png")
@@ -40,5 +41,6 @@ class DiphormProvider(QgsProcessingProvider):
             BuildDepthMapAlgorithm(),
             ProjectDisplacementsAlgorithm(),
             CoregisterCloudsAlgorithm(),
+            RunMonitoringAlgorithm(),
         ):
             self.addAlgorithm(alg)
