@@ -101,9 +101,9 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
         report = run_site(site, opts, progress_text=feedback.pushInfo,
                           **self.core_callbacks(feedback))
         s = report.to_dict()
+        warn = getattr(feedback, "pushWarning", feedback.pushInfo)   # pushWarning: QGIS ≥ 3.20
         for g in s["gaps"]:
-            feedback.pushWarning(f"{g['camera']} {g['day']}: {g['reason']}") \
-                if hasattr(feedback, "pushWarning") else feedback.pushInfo(g["reason"])
+            warn(f"{g['camera']} {g['day']}: {g['reason']}")
         for f in s["failed"]:
             feedback.reportError(f"{f.get('camera', '')}: {f['reason']}", fatalError=False)
         feedback.pushInfo(f"{s['days']} day(s), {s['pairs']} pair(s) computed in "
