@@ -140,3 +140,40 @@ def test_bad_input_is_recorded_and_the_run_goes_on(site_copy, capsys):
     text = json.dumps(s)
     assert "scan_e1" in text or "e1" in text
     assert s["pairs"] >= 1
+
+
+def _add_second_camera(site_dir):
+    """cam2: the same camera model and photos under other names (a second camera of the site,
+    processed independently)."""
+    text = (site_dir / "site.toml").read_text()
+    shutil.copy(site_dir / "cameras" / "cam1.json", site_dir / "cameras" / "cam2.json")
+    src = site_dir / "incoming" / "cam1"
+    dst = site_dir / "incoming" / "cam2"
+    dst.mkdir()
+    for p in sorted(src.glob("*.jpg")):
+        shutil.copy(p, dst / p.name.replace("CAM1_", "CAM2_"))
+    cam_block = text.split("[[cameras]]", 1)[1].split("[[", 1)[0]
+    src_block = text.split("[[sources]]", 1)[1].split("[[", 1)[0]
+    cam2 = cam_block.replace('"cam1"', '"cam2"').replace("cameras/cam1.json", "cameras/cam2.json")
+    cam2 = cam2.replace('images = "images/cam1"', 'images = "images/cam2"')
+    src2 = src_block.replace('"cam1"', '"cam2"').replace("incoming/cam1", "incoming/cam2")
+    text = text.replace("[[sources]]", "[[cameras]]" + cam2 + "[[sources]]" + src2
+                        + "[[sources]]", 1)
+    (site_dir / "site.toml").write_text(text)
+
+
+def test_two_cameras_are_processed_independently_and_tagged(site_copy, capsys):
+    _add_second_camera(site_copy)
+    _run_cli(site_copy, "--pairing", "consecutive")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(s["cameras"]) == {"cam1", "cam2"}
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    per_cam = dict(con.execute("SELECT camera, count(*) FROM series GROUP BY camera"))
+    a = con.execute("SELECT node_id, time_utc, de_mm FROM series WHERE camera = 'cam1' "
+                    "ORDER BY node_id, time_utc").fetchall()
+    b = con.execute("SELECT node_id, time_utc, de_mm FROM series WHERE camera = 'cam2' "
+                    "ORDER BY node_id, time_utc").fetchall()
+    con.close()
+    assert per_cam["cam1"] == per_cam["cam2"] > 0
+    # the same photos under another camera id give the same numbers
+    assert a == b
