@@ -47,7 +47,18 @@ PROJECTION_KEYS = {
 QUALITY_KEYS = {
     "min_rating": ((int,), lambda v: 1 <= v <= 5, "an integer 1–5"),
     "per_day": _POS_INT,
+    "method": ((str,), lambda v: v in ("rules", "model", "onnx"), '"rules", "model" or "onnx"'),
+    "work_px": ((int,), lambda v: 200 <= v <= 4000, "an integer 200–4000 (working width, px)"),
+    "reference": ((str, dict), lambda v: True, "a photo name or a table camera → photo name"),
+    "model": ((str,), lambda v: True, "a path (JSON classifier of `diphorm quality train`)"),
+    "onnx": ((str,), lambda v: True, "a path (ONNX image classifier)"),
+    "rules": ((dict,), lambda v: all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                     for x in v.values()), "a table of numbers"),
 }
+AFTER_DOWNLOAD = ("keep", "delete", "move")
+SOURCE_KEYS = {"camera", "type", "path", "host", "remote_dir", "pattern", "time_pattern",
+               "port", "tls", "passive", "after_download", "move_to", "retries", "timeout_s",
+               "backoff_s", "env"}
 STABILISE_KEYS = {
     "max_shift_px": _POS_NUM,
     "model": ((str,), lambda v: v in ("rigid", "similarity", "translation"),
@@ -80,6 +91,19 @@ class SourceEntry:
     host: str | None = None
     remote_dir: str | None = None
     pattern: str = "*.jpg"
+    #: ``strftime`` format of the file name giving the local capture time when a photo has
+    #: no EXIF ``DateTimeOriginal`` (e.g. ``"CAM1_%Y%m%d_%H%M%S.jpg"``).
+    time_pattern: str | None = None
+    port: int = 21
+    tls: bool = False
+    passive: bool = True
+    after_download: str = "keep"
+    move_to: str | None = None
+    retries: int = 3
+    timeout_s: float = 30.0
+    backoff_s: float = 2.0
+    #: prefix of the credential variables ``<env>_USER`` and ``<env>_PASSWORD``
+    env: str = "DIPHORM_FTP"
 
 
 @dataclass
@@ -339,7 +363,7 @@ def load_site(path, check_files: bool = True) -> Site:
         w = f"sources[{i}]"
         if not isinstance(s, dict):
             ck.fail(w, "expected a table ([[sources]])")
-        ck.no_unknown(s, {"camera", "type", "path", "host", "remote_dir", "pattern"}, w)
+        ck.no_unknown(s, SOURCE_KEYS, w)
         cam = ck.typed(s, "camera", (str,), w)
         if cam not in ids:
             ck.fail(f"{w}.camera", f"unknown camera {cam!r} (cameras: {', '.join(sorted(ids))})")
@@ -352,13 +376,45 @@ def load_site(path, check_files: bool = True) -> Site:
         else:
             p = None
             host = ck.typed(s, "host", (str,), w)
-            if "@" in host:
-                ck.fail(f"{w}.host", "must be a host name only; credentials never go in "
-                                     "site.toml (use ~/.netrc or environment variables)")
+            if "@" in host or ":" in host:
+                ck.fail(f"{w}.host", "must be a host name only (the port is 'port'); "
+                                     "credentials never go in site.toml (use ~/.netrc or "
+                                     "environment variables)")
+        after = ck.typed(s, "after_download", (str,), w, required=False, default="keep")
+        if after not in AFTER_DOWNLOAD:
+            ck.fail(f"{w}.after_download", f"expected one of {', '.join(AFTER_DOWNLOAD)}, "
+                                           f"got {after!r}")
+        move_to = ck.typed(s, "move_to", (str,), w, required=False)
+        if after == "move" and not move_to:
+            ck.fail(f"{w}.move_to", "is missing (after_download = \"move\" needs the remote "
+                                    "folder to move photos to)")
+        time_pattern = ck.typed(s, "time_pattern", (str,), w, required=False)
+        if time_pattern is not None and "%" not in time_pattern:
+            ck.fail(f"{w}.time_pattern", f"expected a strftime format such as "
+                                         f"'CAM1_%Y%m%d_%H%M%S.jpg', got {time_pattern!r}")
+        port = ck.typed(s, "port", (int,), w, required=False, default=21)
+        if not 0 < port < 65536:
+            ck.fail(f"{w}.port", f"expected a TCP port 1–65535, got {port}")
+        retries = ck.typed(s, "retries", (int,), w, required=False, default=3)
+        if retries < 0:
+            ck.fail(f"{w}.retries", f"expected an integer ≥ 0, got {retries}")
+        timeout = ck.typed(s, "timeout_s", (int, float), w, required=False, default=30.0)
+        backoff = ck.typed(s, "backoff_s", (int, float), w, required=False, default=2.0)
+        if timeout <= 0 or backoff < 0:
+            ck.fail(f"{w}.timeout_s", "timeout_s must be > 0 and backoff_s ≥ 0")
+        env = ck.typed(s, "env", (str,), w, required=False, default="DIPHORM_FTP")
+        if not env.replace("_", "").isalnum():
+            ck.fail(f"{w}.env", f"expected a variable-name prefix such as 'DIPHORM_FTP', "
+                                f"got {env!r}")
         sources.append(SourceEntry(
             camera=cam, type=typ, path=p, host=host,
             remote_dir=ck.typed(s, "remote_dir", (str,), w, required=False),
-            pattern=ck.typed(s, "pattern", (str,), w, required=False, default="*.jpg")))
+            pattern=ck.typed(s, "pattern", (str,), w, required=False, default="*.jpg"),
+            time_pattern=time_pattern, port=port,
+            tls=ck.typed(s, "tls", (bool,), w, required=False, default=False),
+            passive=ck.typed(s, "passive", (bool,), w, required=False, default=True),
+            after_download=after, move_to=move_to, retries=retries, timeout_s=float(timeout),
+            backoff_s=float(backoff), env=env))
 
     surfaces, sids = [], set()
     for i, s in enumerate(ck.typed(doc, "surfaces", (list,), "", required=False, default=[])):

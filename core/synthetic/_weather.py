@@ -1,10 +1,12 @@
 """The weather and disturbance schedule of a time-lapse, and the truth label of each photo.
 
-Ratings follow the paper's 1–5 scale (§2.2, §3.3): 5 good (overcast light without other
-trouble is good: no shadows), 4 minor issues (haze, weak glare), 3 usable with care (moving
-cast shadows, twilight, thin snow), 2 poor (fog, rain, glare, snow), 1 unusable (dense fog,
-darkness, obstruction, heavy snow). The reason is the disturbance that sets the rating (``ok``
-when none).
+Ratings follow the paper's 1–5 scale (§2.2, §3.3; its Fig. 4 and Fig. 5): 1 = unusable
+(rain, snow cover, fog, strong glare, darkness, an object in front of the lens), 2–5 = usable,
+graded down by cast shadows (large shadows on the landslide 2, slight shadows 3), by haze
+(light fog 3, thin haze 4), by a weak glare or a dim twilight (4: the auto-exposure lifts
+it, only the noise grows) and by patchy melting snow (2). 5 is good (overcast light without
+other trouble is good: no shadows). The reason is the disturbance that sets the rating
+(``ok`` when none).
 """
 
 from __future__ import annotations
@@ -95,30 +97,35 @@ def rate(cond: dict, info: dict, moving: np.ndarray) -> tuple[int, str, dict]:
     if day < 0.05:
         scores["darkness"] = 1
     elif day < 0.35:
-        scores["darkness"] = 3
+        # twilight: the auto-exposure lifts it, only the noise grows
+        scores["darkness"] = 4
     if cond.get("obstruction") is not None:
         scores["obstruction"] = 1
     fog = cond.get("fog_m")
     if fog:
-        scores["fog" if fog < 1000 else "haze"] = 1 if fog < 200 else 2 if fog < 1000 else 4
+        # visibility against the ~350 m camera-to-slope range: < 400 m hides the slope
+        if fog < 400:
+            scores["fog"] = 1
+        else:
+            scores["haze"] = 3 if fog < 1000 else 4
     if cond.get("rain", 0) > 0:
-        scores["rain"] = 2
+        scores["rain"] = 1
     snow = cond.get("snow_cover", 0.0)
     if snow >= 0.6:
         scores["snow"] = 1
-    elif snow >= 0.25:
-        scores["snow"] = 2
     elif snow > 0.0:
-        scores["snow"] = 3
+        scores["snow"] = 2
     if info.get("glare", 0.0) > 0.25:
-        scores["glare"] = 2
+        scores["glare"] = 1
     elif info.get("glare", 0.0) > 0.08:
         scores["glare"] = 4
     frac = 0.0
     if cond.get("weather") == "clear" and info["sun_el"] > 0 and moving.any():
         shaded = (info["shadow"] > 0.5) | (info["ndots"] < 0.03)
         frac = float(np.mean(shaded[moving]))
-        if 0.12 < frac < 0.88:
+        if 0.3 <= frac <= 0.7:
+            scores["shadow"] = 2
+        elif 0.1 < frac < 0.9:
             scores["shadow"] = 3
     extra = {"shadow_fraction": round(frac, 3)}
     if not scores:
