@@ -27,6 +27,10 @@ COMMAND_MODULES = (
     "camera",
     "surface",
     "sample",
+    "ingest",
+    "rate",
+    "select",
+    "quality",
     "run",
 )
 

@@ -163,14 +163,16 @@ def photo_measures(im: WorkImage) -> dict:
     contrast = float(vals.std())
     lap = cv2.Laplacian(cv2.GaussianBlur(g, (0, 0), 0.7), cv2.CV_32F, ksize=3)
     sharpness = float(np.abs(lap[R]).mean() / (contrast + 0.02))
-    mx, mn = bgr.max(axis=2), bgr.min(axis=2)
+    b_, g_, r_ = cv2.split(bgr)
+    mx = cv2.max(cv2.max(b_, g_), r_)
+    mn = cv2.min(cv2.min(b_, g_), r_)
     clipped = mx >= 250 / 255
     dark = cv2.erode(mn, np.ones((7, 7), np.uint8))
     inside = _blocks(R.astype(np.float32), 32).mean(axis=(1, 3)) > 0.5
     db = _blocks(dark, 32).mean(axis=(1, 3))[inside]
     spread = float(np.percentile(db, 90) - np.percentile(db, 10)) if db.size >= 4 else 0.0
     sat = (mx - mn) / np.maximum(mx, 1e-3)
-    means = bgr[R].mean(axis=0)
+    means = np.array([c[R].mean() for c in (b_, g_, r_)])
     # rain streaks: thin near-vertical lines = what a horizontal smoothing removes and a
     # vertical one keeps
     hp = g - cv2.blur(g, (5, 1))

@@ -39,7 +39,7 @@ _TABLES = (
 
 def apply_v2(conn) -> None:
     """Migration 2: create the acquisition/quality tables and list them for QGIS."""
-    from . import register_attributes
+    from ._gpkg import register_attributes
 
     conn.execute("""CREATE TABLE images (
         id INTEGER PRIMARY KEY,

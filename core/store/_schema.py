@@ -42,6 +42,12 @@ def _v1_foundation(conn: sqlite3.Connection) -> None:
     register_attributes(conn, "runs", "DIPHORM runs: start, end, version, settings, outcome")
 
 
+def _v2_acquisition(conn: sqlite3.Connection) -> None:
+    from ._acquisition import apply_v2
+
+    apply_v2(conn)
+
+
 def _v3_monitoring(conn: sqlite3.Connection) -> None:
     from ._monitoring import migration_v3
 
@@ -50,6 +56,7 @@ def _v3_monitoring(conn: sqlite3.Connection) -> None:
 
 MIGRATIONS: list[Migration] = [
     Migration(1, "foundation: GeoPackage tables, meta, runs", _v1_foundation),
+    Migration(2, "acquisition and quality: images, ratings, selections, gaps", _v2_acquisition),
     Migration(3, "monitoring run: pairs, node displacements, camera motion, nodes, series",
               _v3_monitoring),
 ]
