@@ -373,12 +373,17 @@ def _never_status(status: np.ndarray) -> np.ndarray:
 
 
 def _selected_photos(site, selected) -> dict:
-    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection (rank 0 only)."""
+    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection: the first-ranked
+    photo of each camera and day (``quality.per_day`` > 1 keeps others for the user)."""
     out: dict = {}
-    for s in selected:
-        g = s.get if isinstance(s, dict) else (lambda k, _s=s: getattr(_s, k, None))
-        if (g("rank") or 0) != 0:
-            continue
+    rows = [s if isinstance(s, dict) else s.__dict__ for s in selected]
+    first = {}
+    for s in rows:
+        key = (s["camera"], str(s["day"]))
+        if key not in first or (s.get("rank") or 0) < (first[key].get("rank") or 0):
+            first[key] = s
+    for s in first.values():
+        g = s.get
         t = g("time_utc")
         if isinstance(t, str):
             t = dt.datetime.fromisoformat(t.replace("Z", "+00:00"))
