@@ -28,6 +28,7 @@ RUN_TABLES = {"runs", "run_events", "diphorm_migrations"}
 def canonical_store(path) -> dict:
     """Every table of the store as sorted rows without row ids, foreign ids resolved to
     natural keys, volatile columns left out — two stores with the same record compare equal."""
+    site_root = str(path.parent)
     con = sqlite3.connect(path)
     con.row_factory = sqlite3.Row
     pair_key = {r["id"]: (r["camera"], r["ref_image"], r["later_image"], r["settings"])
@@ -47,6 +48,9 @@ def canonical_store(path) -> dict:
                 d["pair_id"] = pair_key.get(d["pair_id"], d["pair_id"])
             if "image_id" in d:
                 d["image_id"] = image_key.get(d["image_id"], d["image_id"])
+            for k, v in d.items():      # the site folder's own path (two copies are compared)
+                if isinstance(v, str) and site_root in v:
+                    d[k] = v.replace(site_root, "<site>")
             if name == "diphorm_meta" and d.get("key", "").startswith("run"):
                 continue
             rows.append(tuple(sorted((k, repr(v)) for k, v in d.items())))
@@ -63,7 +67,12 @@ def _run_cli(site_dir, *extra):
 
 @pytest.fixture
 def site_copy(week_site, tmp_path):
-    return copy_site(week_site, tmp_path / "site")
+    site = copy_site(week_site, tmp_path / "site")
+    # these tests are about the run's bookkeeping, not the rating (tests/quality checks that):
+    # every day with a photo is usable, so that the days and pairs do not hang on the rules
+    toml = site / "site.toml"
+    toml.write_text(toml.read_text().replace("min_rating = 3", "min_rating = 1"))
+    return site
 
 
 def test_a_run_then_a_second_run_that_does_nothing(site_copy, capsys):
