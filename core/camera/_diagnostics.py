@@ -326,16 +326,6 @@ def write_residual_layer(path, camera: Camera, residuals: Sequence[GcpResidual],
 
 def _write_gpkg(path, layers: dict) -> Path:
     """Write GeoDataFrames as layers of one GeoPackage, atomically (temporary name, rename)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(f".{p.stem}.tmp{os.getpid()}.gpkg")
-    if tmp.exists():
-        tmp.unlink()
-    try:
-        for name, gdf in layers.items():
-            gdf.to_file(tmp, layer=name, driver="GPKG")
-        tmp.replace(p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return p
+    from ..io.layers import write_gpkg
+
+    return write_gpkg(path, layers)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .layers import to_gpkg
 from .rasters import pixel_to_map
 
 __all__ = [
@@ -193,7 +194,7 @@ def write_nodes_gpkg(path, result, layer: str = "nodes") -> Path:
             tmp.unlink()
         with warnings.catch_warnings():  # "no CRS" is intended: image space
             warnings.simplefilter("ignore", UserWarning)
-            frame.to_file(tmp, driver="GPKG", layer=layer)
+            to_gpkg(frame, tmp, layer)
         _mark_cartesian(tmp, layer)
         os.replace(tmp, path)
     finally:

@@ -1,0 +1,31 @@
+"""Analysis of the displacement record: periods, ROI statistics, phase velocities, the RTS
+comparison and IDW, early warning and collapse detection (paper §3.2, §4.2, §5).
+
+Pure functions on arrays and DataFrames; no store, no file I/O except the writers named
+``write_*``. Example::
+
+    from diphorm.core.analysis import period_displacement
+    period = period_displacement(series, "2023-10-10T00:00Z", "2023-11-10T00:00Z")
+"""
+
+from ._series import (
+    NODE_COLUMNS,
+    PERIOD_COLUMNS,
+    SERIES_COLUMNS,
+    USABLE_STATUSES,
+    as_nodes_frame,
+    as_series_frame,
+    period_displacement,
+    to_utc,
+)
+
+__all__ = [
+    "NODE_COLUMNS",
+    "PERIOD_COLUMNS",
+    "SERIES_COLUMNS",
+    "USABLE_STATUSES",
+    "as_nodes_frame",
+    "as_series_frame",
+    "period_displacement",
+    "to_utc",
+]

@@ -1,0 +1,43 @@
+"""Products of the displacement record: map-view and image-view GeoTIFFs, GeoPackage layers
+(arrows, node series, ROIs), figures and the report for the authorities (paper §4, §5).
+
+Pure writers: they take the tables of :mod:`diphorm.core.analysis` (node positions, node
+series, period displacements) and paths; no store. Example::
+
+    from diphorm.core.analysis import period_displacement
+    from diphorm.core.products import write_arrows, write_map_raster
+    period = period_displacement(series, t_from, t_to).merge(nodes, on="node_id")
+    write_map_raster("products/map.tif", period, "surfaces/dem_e0.tif", "EPSG:32633",
+                     max_distance_m=6.0, factor=4)
+    write_arrows("products/arrows.gpkg", period, nodes, "EPSG:32633", exaggeration=500)
+"""
+
+from ._grid import Grid, aligned_grid, grid_from_raster, interpolate_to_grid, sample_grid
+from ._maps import MAP_BANDS, NODATA, map_view_arrays, write_cog, write_map_raster
+from ._vectors import (
+    ARROW_FIELDS,
+    SERIES_FIELDS,
+    arrow_frame,
+    node_series_frame,
+    write_arrows,
+    write_node_series,
+)
+
+__all__ = [
+    "ARROW_FIELDS",
+    "Grid",
+    "MAP_BANDS",
+    "NODATA",
+    "SERIES_FIELDS",
+    "aligned_grid",
+    "arrow_frame",
+    "grid_from_raster",
+    "interpolate_to_grid",
+    "map_view_arrays",
+    "node_series_frame",
+    "sample_grid",
+    "write_arrows",
+    "write_cog",
+    "write_map_raster",
+    "write_node_series",
+]
