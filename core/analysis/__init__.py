@@ -8,6 +8,15 @@ Pure functions on arrays and DataFrames; no store, no file I/O except the writer
     period = period_displacement(series, "2023-10-10T00:00Z", "2023-11-10T00:00Z")
 """
 
+from ._roi import (
+    ROI_STAT_COLUMNS,
+    direction_deg,
+    monthly_distributions,
+    nodes_in_rois,
+    roi_curve,
+    roi_statistics,
+)
+from ._segments import PiecewiseLinearFit, fit_piecewise_linear
 from ._series import (
     NODE_COLUMNS,
     PERIOD_COLUMNS,
@@ -22,10 +31,18 @@ from ._series import (
 __all__ = [
     "NODE_COLUMNS",
     "PERIOD_COLUMNS",
+    "PiecewiseLinearFit",
+    "ROI_STAT_COLUMNS",
     "SERIES_COLUMNS",
     "USABLE_STATUSES",
     "as_nodes_frame",
     "as_series_frame",
+    "direction_deg",
+    "fit_piecewise_linear",
+    "monthly_distributions",
+    "nodes_in_rois",
     "period_displacement",
+    "roi_curve",
+    "roi_statistics",
     "to_utc",
 ]

@@ -12,8 +12,16 @@ series, period displacements) and paths; no store. Example::
     write_arrows("products/arrows.gpkg", period, nodes, "EPSG:32633", exaggeration=500)
 """
 
+from ._figures import (
+    new_figure,
+    plot_roi_curves,
+    plot_rts_comparison,
+    plot_violins,
+    save_figure,
+)
 from ._grid import Grid, aligned_grid, grid_from_raster, interpolate_to_grid, sample_grid
 from ._maps import MAP_BANDS, NODATA, map_view_arrays, write_cog, write_map_raster
+from ._rois import roi_arrow_frame, write_roi_products
 from ._vectors import (
     ARROW_FIELDS,
     SERIES_FIELDS,
@@ -34,10 +42,17 @@ __all__ = [
     "grid_from_raster",
     "interpolate_to_grid",
     "map_view_arrays",
+    "new_figure",
     "node_series_frame",
+    "plot_roi_curves",
+    "plot_rts_comparison",
+    "plot_violins",
+    "roi_arrow_frame",
+    "save_figure",
     "sample_grid",
     "write_arrows",
     "write_cog",
     "write_map_raster",
     "write_node_series",
+    "write_roi_products",
 ]
