@@ -16,6 +16,16 @@ from ._roi import (
     roi_curve,
     roi_statistics,
 )
+from ._rts import (
+    RtsComparison,
+    compare_with_targets,
+    difference_statistics,
+    diphorm_near_targets,
+    direction_vector,
+    idw_grid,
+    target_displacements,
+    target_period_values,
+)
 from ._segments import PiecewiseLinearFit, fit_piecewise_linear
 from ._series import (
     NODE_COLUMNS,
@@ -33,16 +43,24 @@ __all__ = [
     "PERIOD_COLUMNS",
     "PiecewiseLinearFit",
     "ROI_STAT_COLUMNS",
+    "RtsComparison",
     "SERIES_COLUMNS",
     "USABLE_STATUSES",
     "as_nodes_frame",
     "as_series_frame",
+    "compare_with_targets",
+    "difference_statistics",
+    "diphorm_near_targets",
     "direction_deg",
+    "direction_vector",
     "fit_piecewise_linear",
+    "idw_grid",
     "monthly_distributions",
     "nodes_in_rois",
     "period_displacement",
     "roi_curve",
     "roi_statistics",
+    "target_displacements",
+    "target_period_values",
     "to_utc",
 ]

@@ -20,6 +20,7 @@ from ._figures import (
     save_figure,
 )
 from ._grid import Grid, aligned_grid, grid_from_raster, interpolate_to_grid, sample_grid
+from ._idw import diphorm_measure, write_idw_comparison
 from ._maps import MAP_BANDS, NODATA, map_view_arrays, write_cog, write_map_raster
 from ._rois import roi_arrow_frame, write_roi_products
 from ._vectors import (
@@ -39,6 +40,7 @@ __all__ = [
     "SERIES_FIELDS",
     "aligned_grid",
     "arrow_frame",
+    "diphorm_measure",
     "grid_from_raster",
     "interpolate_to_grid",
     "map_view_arrays",
@@ -52,6 +54,7 @@ __all__ = [
     "sample_grid",
     "write_arrows",
     "write_cog",
+    "write_idw_comparison",
     "write_map_raster",
     "write_node_series",
     "write_roi_products",
