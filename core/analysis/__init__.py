@@ -37,8 +37,24 @@ from ._series import (
     period_displacement,
     to_utc,
 )
+from ._warning import (
+    LEVELS,
+    FailureForecast,
+    WarningThresholds,
+    evaluate_roi_warning,
+    fukuzono_forecast,
+    velocity_series,
+    warning_level,
+)
 
 __all__ = [
+    "FailureForecast",
+    "LEVELS",
+    "WarningThresholds",
+    "evaluate_roi_warning",
+    "fukuzono_forecast",
+    "velocity_series",
+    "warning_level",
     "NODE_COLUMNS",
     "PERIOD_COLUMNS",
     "PiecewiseLinearFit",
