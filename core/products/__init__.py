@@ -21,6 +21,12 @@ from ._figures import (
 )
 from ._grid import Grid, aligned_grid, grid_from_raster, interpolate_to_grid, sample_grid
 from ._idw import diphorm_measure, write_idw_comparison
+from ._image_view import (
+    contour_frame,
+    image_view_grid,
+    write_image_contours,
+    write_image_view_raster,
+)
 from ._maps import MAP_BANDS, NODATA, map_view_arrays, write_cog, write_map_raster
 from ._rois import roi_arrow_frame, write_roi_products
 from ._vectors import (
@@ -40,8 +46,10 @@ __all__ = [
     "SERIES_FIELDS",
     "aligned_grid",
     "arrow_frame",
+    "contour_frame",
     "diphorm_measure",
     "grid_from_raster",
+    "image_view_grid",
     "interpolate_to_grid",
     "map_view_arrays",
     "new_figure",
@@ -55,6 +63,8 @@ __all__ = [
     "write_arrows",
     "write_cog",
     "write_idw_comparison",
+    "write_image_contours",
+    "write_image_view_raster",
     "write_map_raster",
     "write_node_series",
     "write_roi_products",
