@@ -27,6 +27,7 @@ COMMAND_MODULES = (
     "camera",
     "surface",
     "sample",
+    "compare",
 )
 
 
