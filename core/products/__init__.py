@@ -28,6 +28,7 @@ from ._image_view import (
     write_image_view_raster,
 )
 from ._maps import MAP_BANDS, NODATA, map_view_arrays, write_cog, write_map_raster
+from ._report import ReportContent, write_report
 from ._rois import roi_arrow_frame, write_roi_products
 from ._vectors import (
     ARROW_FIELDS,
@@ -43,6 +44,7 @@ __all__ = [
     "Grid",
     "MAP_BANDS",
     "NODATA",
+    "ReportContent",
     "SERIES_FIELDS",
     "aligned_grid",
     "arrow_frame",
@@ -67,5 +69,6 @@ __all__ = [
     "write_image_view_raster",
     "write_map_raster",
     "write_node_series",
+    "write_report",
     "write_roi_products",
 ]
