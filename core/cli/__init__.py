@@ -32,6 +32,7 @@ COMMAND_MODULES = (
     "select",
     "quality",
     "run",
+    "compare",
 )
 
 
