@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..errors import ConfigError
 
-NAMES = ("run", "evaluate")
+NAMES = ("run", "evaluate", "export")
 
 
 def _day(text: str) -> dt.date:
@@ -56,6 +56,8 @@ def register(subparsers, common) -> None:
                    help="photos per photo of the network pairing (default: run.k, else 3)")
     p.add_argument("--workers", type=int, metavar="N",
                    help="worker processes (default: 2, or the cores if fewer)")
+    p.add_argument("--no-products", action="store_true",
+                   help="do not write the products (diphorm export) after the run")
     p.add_argument("--dry-run", action="store_true",
                    help="say what would be computed from the store's current selection; "
                         "write nothing")
@@ -77,6 +79,7 @@ def register(subparsers, common) -> None:
                    help="radius around a target whose nodes are averaged, m (default: the "
                         "larger of 5 m and one grid spacing on the ground)")
     e.set_defaults(run=evaluate_command)
+    register_export(subparsers, common)
 
 
 class _Log:
@@ -121,7 +124,8 @@ def run_command(args):
 
     opts = RunOptions(date_from=args.date_from, date_to=args.date_to, camera=args.camera,
                       dry_run=args.dry_run, pairing=args.pairing, k=args.k,
-                      workers=args.workers, command=" ".join(["diphorm", *sys.argv[1:]]))
+                      workers=args.workers, command=" ".join(["diphorm", *sys.argv[1:]]),
+                      products=not args.no_products)
     with _Log(site):
         report = run_site(site, opts, progress=bar, progress_text=say)
     s = report.to_dict()
@@ -187,3 +191,49 @@ def format_evaluation(r: dict) -> str:
                 f"{r['stable_mm'] if r['stable_mm'] is not None else '–'} mm = "
                 f"{r['stable_px'] if r['stable_px'] is not None else '–'} px"]
     return "\n".join(out)
+
+
+def register_export(subparsers, common) -> None:
+    from ..pipeline import EXPORTS
+
+    x = subparsers.add_parser(
+        "export", parents=[common], help="products of a site's record (rasters, arrows, ROIs…)",
+        description=(
+            "Write the products of the record in the site's store for a period (the whole "
+            "record by default): the map-view GeoTIFF (dE, dN, dZ, horizontal, magnitude in mm, "
+            "velocity in mm/day) on the reference DEM's grid and the image-view raster and "
+            "contours over the photo; the arrow layer; the node time-series layer for the "
+            "QGIS temporal controller; ROI statistics, curves with their phase velocities and "
+            "monthly violins; the comparison with the RTS targets; and the report (HTML + "
+            "PDF). Example: diphorm export site/ --from 2023-10-10 --to 2023-10-31 "
+            "--what raster,arrows,report"),
+    )
+    x.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
+    x.add_argument("--from", dest="date_from", metavar="DATE", type=_day,
+                   help="first local day of the period (YYYY-MM-DD)")
+    x.add_argument("--to", dest="date_to", metavar="DATE", type=_day,
+                   help="last local day of the period (YYYY-MM-DD)")
+    x.add_argument("--what", default=",".join(EXPORTS),
+                   help=f"comma-separated products (default all: {','.join(EXPORTS)})")
+    x.add_argument("--camera", metavar="ID", help="only this camera")
+    x.add_argument("--out", metavar="DIR", help="folder (default SITE/products)")
+    x.set_defaults(run=export_command)
+
+
+def export_command(args):
+    from ..pipeline import export_site
+    from ..site import load_site
+    from ..store import open_site_store
+    from . import CommandResult, Progress
+
+    site = load_site(args.site, check_files=False)
+    what = [w.strip() for w in args.what.split(",") if w.strip()]
+    with open_site_store(site, create=False) as store:
+        res = export_site(site, store, out_dir=args.out, what=what, date_from=args.date_from,
+                          date_to=args.date_to, camera=args.camera,
+                          progress=Progress("export", quiet=args.quiet or args.json))
+    lines = []
+    for cam, files in res.items():
+        lines.append(f"{cam}:")
+        lines += [f"  {k}: {v}" for k, v in files.items()]
+    return CommandResult(summary={"products": res}, text="\n".join(lines))

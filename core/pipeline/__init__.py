@@ -17,10 +17,13 @@ Example
 """
 
 from ._evaluate import evaluate_site
+from ._export import EXPORTS, export_site
 from ._run import RunOptions, RunReport, SelectedPhoto, process_camera, run_settings, run_site
 from ._unit import PairOutcome, PairTask, run_pair
 
 __all__ = [
+    "EXPORTS",
+    "export_site",
     "PairOutcome",
     "PairTask",
     "RunOptions",

@@ -50,6 +50,7 @@ class RunOptions:
     workers: int | None = None
     executor: object = None
     command: str = "diphorm run"
+    products: bool = True
 
 
 @dataclass
@@ -481,6 +482,8 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                     msg = str(exc).splitlines()[0]
                     report.failed.append({"camera": cid, "reason": msg})
                     log.error("camera %s failed: %s", cid, msg)
+            if options.products and not options.dry_run:
+                _products(site, store, cams, report, say)
             outcome = "ok"
         except CancelledError:
             outcome = "interrupted"
@@ -497,6 +500,26 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
     if progress is not None:
         progress(100.0)
     return report
+
+
+def _products(site, store, cams, report, say) -> None:
+    """The whole record's products of every camera whose series changed (``diphorm export``).
+
+    A product that cannot be written is a warning: the record in the store is complete.
+    """
+    from ._export import export_site
+
+    for cid in cams:
+        if not report.cameras.get(cid, {}).get("series_rows"):
+            continue
+        say(f"{cid}: products")
+        try:
+            files = export_site(site, store, camera=cid)
+            report.cameras[cid]["products"] = files.get(cid, {})
+        except (DiphormError, ValueError, OSError) as exc:
+            msg = str(exc).splitlines()[0]
+            report.warnings.append({"camera": cid, "warning": f"products not written: {msg}"})
+            log.error("products of %s failed: %s", cid, msg)
 
 
 def _reason_text(reasons) -> str:

@@ -294,3 +294,34 @@ def stored_selection(store):
     gaps = [dict(r) for r in store.query("SELECT camera, day, reasons FROM gaps ORDER BY "
                                          "camera, day")]
     return sel, gaps
+
+
+def series_table(store, camera: str) -> dict:
+    """A camera's series as columns (the node-series model of :mod:`diphorm.core.analysis`):
+    ``node_id, camera, time_utc (ISO text), de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d,
+    status, interpolated, epoch``; plus ``theta_deg, gsd_m`` of the node on its epoch."""
+    rows = store.query(
+        "SELECT s.node_id, s.camera, s.time_utc, s.de_mm, s.dn_mm, s.dz_mm, s.mag_mm, "
+        "s.sigma_mm, s.vel_mm_d, s.status, s.interpolated, s.epoch, n.theta_deg, n.gsd_m "
+        "FROM series s LEFT JOIN nodes n ON n.camera = s.camera AND n.epoch = s.epoch AND "
+        "n.node_id = s.node_id WHERE s.camera = ? ORDER BY s.node_id, s.time_utc", (camera,))
+    names = ("node_id", "camera", "time_utc", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm",
+             "vel_mm_d", "status", "interpolated", "epoch", "theta_deg", "gsd_m")
+    cols = {k: [r[i] for r in rows] for i, k in enumerate(names)}
+    for k in ("de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm", "vel_mm_d", "theta_deg",
+              "gsd_m"):
+        cols[k] = _np.array([_np.nan if v is None else v for v in cols[k]], dtype=float)
+    cols["interpolated"] = _np.array(cols["interpolated"], dtype=bool)
+    cols["node_id"] = _np.array(cols["node_id"], dtype=_np.int64)
+    return cols
+
+
+def last_epoch_of_nodes(store, camera: str) -> dict:
+    """``{node_id: epoch}`` of each node's last series row (its current surface)."""
+    rows = store.query("SELECT node_id, epoch FROM series WHERE camera = ? AND time_utc = "
+                       "(SELECT max(time_utc) FROM series WHERE camera = ?)", (camera, camera))
+    return {int(r[0]): r[1] for r in rows}
+
+
+def cameras_with_series(store) -> list:
+    return [r[0] for r in store.query("SELECT DISTINCT camera FROM series ORDER BY camera")]

@@ -1,0 +1,277 @@
+"""``diphorm export``: the products of a site's record, from its store (paper §4, §5).
+
+For each camera with a series and the period asked (the whole record by default):
+
+* ``raster`` — the map-view GeoTIFF (dE, dN, dZ, horizontal, magnitude in mm, velocity in
+  mm/day) on the reference DEM's grid, values only near measured nodes; and the image-view
+  raster and contours over the photo (Fig. 12);
+* ``arrows`` — the arrow layer of the period (GeoPackage, site CRS);
+* ``series`` — the node time-series layer (PointZ per node and date, DateTime field) for the
+  QGIS temporal controller;
+* ``rois`` — per ROI the period statistics, the cumulative curve with its piecewise-linear
+  phases, monthly violins (CSV, GeoPackage, PNG);
+* ``compare`` — the comparison with the RTS targets of the site (``[targets]``);
+* ``report`` — HTML + PDF for the authorities with the figures, tables, gaps and method.
+
+Files go to ``OUT/<camera>/<YYYYMMDD>_<YYYYMMDD>/`` (default ``SITE/products``; the period's
+first and last dates in the names too), each written to a temporary name and renamed by its
+writer.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["EXPORTS", "export_site"]
+
+EXPORTS = ("raster", "arrows", "series", "rois", "compare", "report")
+
+
+def _frames(store, camera):
+    import pandas as pd
+
+    from ..store import _monitoring as ms
+
+    cols = ms.series_table(store, camera)
+    series = pd.DataFrame(cols)
+    series["time_utc"] = pd.to_datetime(series["time_utc"], utc=True)
+    current = ms.last_epoch_of_nodes(store, camera)
+    tables = {}
+    out = []
+    for node_id, epoch in sorted(current.items()):
+        if epoch not in tables:
+            tables[epoch] = ms.node_table(store, camera, epoch)
+        t = tables[epoch]
+        out.append({k: t[k][node_id] for k in ("x", "y", "z", "col", "row", "theta_deg",
+                                                "gsd_m")} | {"node_id": node_id})
+    nodes = pd.DataFrame(out)
+    return series, nodes
+
+
+def _period_table(series, nodes, t_from, t_to):
+    from ..analysis import period_displacement
+
+    period = period_displacement(series, t_from, t_to)
+    keep = [c for c in ("node_id", "x", "y", "z", "col", "row") if c in nodes.columns]
+    return period.merge(nodes[keep], on="node_id", how="left")
+
+
+def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to=None,
+                camera: str | None = None, progress=None) -> dict:
+    """Write the products of the record; returns ``{camera: {product: path or paths}}``.
+
+    ``date_from`` / ``date_to``: local days (``datetime.date``) bounding the period; default the
+    whole record.
+    """
+    import pandas as pd
+
+    from ..store import _monitoring as ms
+
+    unknown = sorted(set(what) - set(EXPORTS))
+    if unknown:
+        raise InputError(f"unknown product(s) {', '.join(unknown)}: choose from "
+                         f"{', '.join(EXPORTS)}")
+    cams = [camera] if camera else ms.cameras_with_series(store)
+    if not cams:
+        raise InputError(f"the store of {site.root} has no series yet: run `diphorm run` "
+                         "first")
+    out_root = Path(out_dir) if out_dir else Path(site.root) / "products"
+    results = {}
+    steps = max(1, len(cams) * len(what))
+    done = 0
+
+    def tick():
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(100.0 * done / steps)
+
+    for cam in cams:
+        series, nodes = _frames(store, cam)
+        if series.empty:
+            continue
+        times = np.sort(series["time_utc"].unique())
+        t_first, t_last = pd.Timestamp(times[0]), pd.Timestamp(times[-1])
+        t_from = _bound(date_from, False, site.tz) or t_first
+        t_to = _bound(date_to, True, site.tz) or t_last
+        if t_to <= t_from:
+            raise InputError(f"the period {t_from} → {t_to} is empty: check --from/--to")
+        sub = series[(series["time_utc"] >= t_from) & (series["time_utc"] <= t_to)]
+        tag = f"{t_from:%Y%m%d}_{t_to:%Y%m%d}"
+        odir = out_root / cam / tag
+        odir.mkdir(parents=True, exist_ok=True)
+        res: dict = {}
+        from ..analysis import period_displacement
+
+        period = period_displacement(series, t_from, t_to)     # writers that merge positions
+        period_xy = _period_table(series, nodes, t_from, t_to)  # …and those that take them
+        cam_entry = site.camera(cam)
+        gsd = float(np.nanmedian(nodes["gsd_m"])) if len(nodes) else 1.0
+        spacing_px = float(site.dic.get("spacing", 40))
+        spacing_m = spacing_px * gsd
+        for item in what:
+            if item == "raster":
+                res.update(_rasters(site, cam_entry, period_xy, odir, tag, t_to, spacing_px,
+                                    spacing_m))
+            elif item == "arrows":
+                from ..products import write_arrows
+
+                mag = period["mag_mm"].to_numpy(float)
+                big = float(np.nanpercentile(mag, 95)) if np.isfinite(mag).any() else 0.0
+                # the 95th-percentile arrow about two grid spacings long on the map
+                exag = round(2.0 * spacing_m / (big / 1000.0), 0) if big > 0 else 1.0
+                res["arrows"] = str(write_arrows(odir / f"arrows_{tag}.gpkg", period, nodes,
+                                                 site.crs, exaggeration=exag))
+                res["arrow_exaggeration"] = exag
+            elif item == "series":
+                from ..products import write_node_series
+
+                res["series"] = str(write_node_series(odir / f"node_series_{tag}.gpkg", sub,
+                                                      nodes, site.crs))
+            elif item == "rois" and site.rois:
+                res.update(_rois(site, sub, nodes, period, odir, tag))
+            elif item == "compare" and site.targets:
+                res.update(_compare(site, sub, nodes, odir, tag, spacing_m))
+            elif item == "report":
+                res.update(_report(site, store, cam, res, odir, tag, t_from, t_to))
+            tick()
+        results[cam] = res
+    return results
+
+
+def _bound(day, end: bool, tz):
+    """A local day → the UTC timestamp of its start (or its last second)."""
+    import pandas as pd
+
+    if day is None:
+        return None
+    t = dt.datetime.combine(day, dt.time(23, 59, 59) if end else dt.time(0), tz)
+    return pd.Timestamp(t).tz_convert("UTC")
+
+
+def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
+    from ..camera import Camera
+    from ..products import write_image_contours, write_image_view_raster, write_map_raster
+
+    out = {}
+    surf = site.surface_at(t_to.to_pydatetime())
+    if surf.dem is not None and Path(surf.dem).is_file():
+        from ..products import grid_from_raster
+
+        res = abs(grid_from_raster(surf.dem).step)
+        # cells of about half a node spacing, on the DEM's own lines
+        factor = max(1, int(round((spacing_m / 2.0) / res))) if res > 0 else 1
+        path, _ = write_map_raster(odir / f"map_{tag}.tif", period, surf.dem, site.crs,
+                                   max_distance_m=1.5 * spacing_m, factor=factor,
+                                   tags={"period": tag, "camera": cam.id})
+        out["map_raster"] = str(path)
+    camera = Camera.load(cam.file)
+    shape = (camera.height, camera.width)
+    path, _ = write_image_view_raster(odir / f"image_view_{tag}.tif", period, shape,
+                                      max_distance_px=1.5 * spacing_px, step=4,
+                                      tags={"period": tag, "camera": cam.id})
+    out["image_raster"] = str(path)
+    mag = period["mag_mm"].to_numpy(float)
+    if np.isfinite(mag).sum() > 3:
+        top = float(np.nanpercentile(mag, 95))
+        levels = np.unique(np.round(np.linspace(top / 5, top, 5), 1))
+        levels = levels[levels > 0]
+        if levels.size:
+            out["contours"] = str(write_image_contours(
+                odir / f"contours_{tag}.gpkg", period, shape, 1.5 * spacing_px, levels))
+    return out
+
+
+def _rois(site, series, nodes, period, odir, tag):
+    import geopandas as gpd
+
+    from ..analysis import (
+        fit_piecewise_linear,
+        monthly_distributions,
+        nodes_in_rois,
+        roi_curve,
+        roi_statistics,
+    )
+    from ..products import write_roi_products
+
+    layer = site.rois.get("layer")
+    rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
+        gpd.read_file(site.rois["file"])
+    idf = site.rois.get("id_field", "roi")
+    membership = nodes_in_rois(nodes, rois, id_field=idf)
+    stats = roi_statistics(period, membership, nodes)
+    curves, fits = {}, {}
+    t0 = series["time_utc"].min()
+    for rid in sorted(set(membership["roi"])):
+        try:
+            c = roi_curve(series, membership, rid)
+        except ValueError:          # no usable node in the ROI (all masked, θ, or no data)
+            continue
+        if len(c) < 3:
+            continue
+        curves[rid] = c
+        days = (c["time_utc"] - t0).dt.total_seconds().to_numpy() / 86400.0
+        y = c["disp_mm"].to_numpy(float)
+        ok = np.isfinite(y)
+        if ok.sum() >= 6:
+            fits[rid] = fit_piecewise_linear(days[ok], y[ok])
+    dist = monthly_distributions(series, membership, tz=site.timezone)
+    files = write_roi_products(odir, stats, rois, site.crs, id_field=idf, curves=curves,
+                               fits=fits, t0=t0, distributions=dist, prefix="roi")
+    return {f"roi_{k}": str(v) for k, v in files.items()}
+
+
+def _compare(site, series, nodes, odir, tag, spacing_m):
+    import json
+
+    from ..analysis import compare_with_targets
+    from ..io.rts import read_rts_series, read_rts_targets
+    from ..products import plot_rts_comparison
+
+    tg = site.targets
+    if not tg.get("series"):
+        return {}
+    targets = read_rts_targets(tg["points"], id_field=tg.get("id_field", "id"), crs=site.crs)
+    rts = read_rts_series(tg["series"], timezone=site.timezone)
+    radius = max(5.0, spacing_m)
+    cmp = compare_with_targets(series, nodes, targets, rts, radius_m=radius)
+    out = {"compare_json": str(odir / f"rts_comparison_{tag}.json")}
+    Path(out["compare_json"]).write_text(json.dumps(cmp.to_dict(), indent=2, default=str))
+    csv = odir / f"rts_comparison_{tag}.csv"
+    cmp.pairs.to_csv(csv, index=False)
+    out["compare_csv"] = str(csv)
+    out["compare_png"] = str(plot_rts_comparison(odir / f"rts_comparison_{tag}.png", cmp.pairs,
+                                                 cmp.metrics))
+    return out
+
+
+def _report(site, store, cam, res, odir, tag, t_from, t_to):
+    from ..products import ReportContent, write_report
+
+    figures = [(cap, res[k]) for k, cap in (
+        ("roi_curves_png", "Cumulative displacement of the ROIs with their phases"),
+        ("roi_violins_png", "Monthly distributions of the node displacements per ROI"),
+        ("compare_png", "DIPHORM against the RTS targets")) if k in res]
+    events = store.query("SELECT camera, day, kind, reason FROM run_events WHERE camera = ? "
+                         "AND kind = 'gap' GROUP BY day, reason ORDER BY day", (cam,))
+    gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
+    content = ReportContent(
+        title=f"DIPHORM monitoring report — {site.name}",
+        site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
+        summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
+                 "from the daily photos (DIPHORM). Products of this period are listed below."),
+        figures=figures, gaps=gaps,
+        method=("Photos are rated for quality, the best of each day is selected, undistorted, "
+                "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
+                "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "
+                "the depth map of the laser scan valid at each date (θ ≤ 70°) and accumulated "
+                "by weighted least squares over the network of pairs."),
+        uncertainties=("Each node's 1σ (sigma_mm) propagates the correlation's σ through the "
+                       "local ground sampling distance; interpolated days are flagged."))
+    files = write_report(odir, content, name=f"report_{tag}")
+    return {f"report_{k}": str(v) for k, v in files.items()}
