@@ -70,6 +70,8 @@ RUN_KEYS = {
     "k": ((int,), lambda v: 1 <= v <= 30, "an integer 1–30"),
     "restart_m": _POS_NUM,
     "workers": _POS_INT,
+    "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
+        isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
             "targets", "dic", "projection", "quality", "stabilise", "run", "truth", "generator"}

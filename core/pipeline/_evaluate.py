@@ -72,6 +72,17 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
     tsec = np.array([t.timestamp() for t in tdt])
     good = np.isin(status, ("ok", "interpolated"))
     cont = ~restart                              # nodes with one record from the first date
+    # where a node restarted (a new surface epoch changed its ground), and its new position
+    restart_at = np.full(len(cont), len(times) + 1)
+    xyz_new = xyz.copy()
+    for k in range(1, len(times)):
+        newly = (status[k] != "missing") & restart & (restart_at > len(times))
+        ep_k = ms.epoch_at(store, cam, times[k])
+        if ep_k and ep_k != ep and newly.any():
+            restart_at[newly] = k
+            t_new = ms.node_table(store, cam, ep_k)
+            xyz_new[newly] = np.column_stack([t_new["x"], t_new["y"], t_new["z"]])[newly]
+            break
     meta = {}
     if site.truth.get("metadata"):
         meta = json.loads((site.root / site.truth["metadata"]).read_text())
@@ -148,37 +159,50 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
             rid = str(row[idf])
             inside = np.array([row.geometry.contains(p) if np.isfinite(p.x) else False
                                for p in pts])
-            sel = np.flatnonzero(inside & cont & ~anchor & good.any(axis=0))
+            sel = np.flatnonzero(inside & ~anchor & (nodes["control"] == 0)
+                                 & good.any(axis=0))
+            rec_nodes = sel.size
             zone = str(row.get("zone", ""))
-            rec = {"zone": zone, "nodes": int(sel.size), "phases": []}
+            rec = {"zone": zone, "nodes": int(rec_nodes), "phases": []}
+            if zone == "stable":
+                # the control nodes held out of the motion fit (run.control_roi), else the
+                # zone's nodes that are not anchors
+                ctrl = np.flatnonzero(inside & (nodes["control"] > 0) & good.any(axis=0))
+                sel = ctrl if ctrl.size else sel
+                rec["nodes"] = int(sel.size)
             if zone == "stable" and sel.size:
+                sel = sel[cont[sel]]
                 end = good[-1, sel]
                 mags = np.linalg.norm(disp[-1, sel[end]], axis=1)
                 stable_mm = round(float(np.median(mags)), 2)
                 stable_px = round(float(np.median(mags / gsd_mm[sel[end]])), 3)
                 rec["stable_mm"], rec["stable_px"] = stable_mm, stable_px
             for a, b in phases:
-                if sel.size == 0 or b <= a:
+                if b <= a:
                     continue
-                ok = good[a, sel] & good[b, sel]
-                if not ok.any():
+                # nodes measured at both ends of the phase within one record (a node that
+                # restarted at the collapse has its new record in the phase after it)
+                sel_p = np.flatnonzero(inside & ~anchor & good[a] & good[b]
+                                       & (restart_at <= a) | inside & ~anchor & good[a]
+                                       & good[b] & (restart_at > b))
+                if sel_p.size == 0:
                     continue
-                ids = sel[ok]
                 days = (tsec[b] - tsec[a]) / 86400.0
-                meas = np.linalg.norm(np.mean(disp[b, ids] - disp[a, ids], axis=0)) / days
-                tru_a = true_displacement(site.root, xyz[ids], tdt[a], tdt[0]) * 1000.0
-                tru_b = true_displacement(site.root, xyz[ids], tdt[b], tdt[0]) * 1000.0
-                keep = np.isfinite(tru_a).all(axis=1) & np.isfinite(tru_b).all(axis=1)
+                pos = np.where((restart_at[sel_p] <= a)[:, None] & (restart_at[sel_p] > 0)[:, None],
+                               xyz_new[sel_p], xyz[sel_p])
+                # the Eulerian node sees the material at its pixel at the phase's start
+                tru = true_displacement(site.root, pos, tdt[b], tdt[a]) * 1000.0
+                keep = np.isfinite(tru).all(axis=1)
                 if not keep.any():
                     continue
-                tru = np.linalg.norm(np.mean(tru_b[keep] - tru_a[keep], axis=0)) / days
-                meas = np.linalg.norm(np.mean(disp[b, ids[keep]] - disp[a, ids[keep]],
-                                              axis=0)) / days
-                err = 100.0 * (meas - tru) / tru if tru > 0.05 else None
+                ids = sel_p[keep]
+                meas = np.linalg.norm(np.mean(disp[b, ids] - disp[a, ids], axis=0)) / days
+                v_true = np.linalg.norm(np.mean(tru[keep], axis=0)) / days
+                err = 100.0 * (meas - v_true) / v_true if v_true > 0.05 else None
                 rec["phases"].append({
                     "from": times[a], "to": times[b], "nodes": int(keep.sum()),
                     "velocity_mm_d": round(float(meas), 3),
-                    "true_velocity_mm_d": round(float(tru), 3),
+                    "true_velocity_mm_d": round(float(v_true), 3),
                     "error_pct": None if err is None else round(float(err), 1)})
             rois[rid] = rec
     return {"camera": cam, "dates": len(times), "from": times[0], "to": times[-1],

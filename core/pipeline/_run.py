@@ -110,6 +110,7 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
         "mask_space": cam.mask_space,
         "surface": _file_hash(surface.file) if surface.file else _file_hash(surface.dem),
         "dic": dic, "projection": site.projection, "stabilise": site.stabilise,
+        "control_roi": site.run.get("control_roi"),
     })
 
 
@@ -154,11 +155,84 @@ def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
     return out
 
 
-def _node_grid(site, cam, camera, dic, depth_maps, store, cache_dir):
-    """Node centres (x, y) of the grid and the node rows of every epoch (written once)."""
+def _control_pixels(site, dm, stable: np.ndarray) -> np.ndarray:
+    """Stable-mask pixels whose ground (through the depth map) lies in a control ROI."""
+    ids = site.run.get("control_roi")
+    out = np.zeros(stable.shape, bool)
+    if not ids or not site.rois:
+        return out
+    import geopandas as gpd
+    from matplotlib.path import Path as MplPath
+
+    ids = [ids] if isinstance(ids, str) else list(ids)
+    layer = site.rois.get("layer")
+    rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
+        gpd.read_file(site.rois["file"])
+    idf = site.rois.get("id_field", "id")
+    chosen = rois[rois[idf].astype(str).isin(ids)]
+    if chosen.empty:
+        raise ConfigError(f"{site.file}: run.control_roi names {', '.join(ids)}, which "
+                          f"{site.rois['file']} does not hold (field {idf})")
+    r, c = np.nonzero(stable)
+    xy = dm.sample_xyz(c.astype(float), r.astype(float))[:, :2]
+    good = np.isfinite(xy).all(axis=1)
+    inside = np.zeros(r.size, bool)
+    for geom in chosen.geometry:
+        polys = getattr(geom, "geoms", [geom])
+        for poly in polys:
+            path = MplPath(np.asarray(poly.exterior.coords)[:, :2])
+            inside[good] |= path.contains_points(xy[good])
+    out[r[inside], c[inside]] = True
+    return out
+
+
+def _run_masks(site, cam, camera, depth_maps, cache_dir):
+    """The masks a pair uses, per surface epoch, in the undistorted image.
+
+    Without ``run.control_roi`` these are the site's own AOI and stable masks. With it, the
+    stable ground inside the control ROI(s) is held out of the camera-motion fit and measured
+    as nodes instead (the stable control zone of ``diphorm evaluate``): ``aoi ∪ control`` is
+    correlated, ``stable − control`` stabilises. Written once into ``cache/masks/``.
+    """
+    import cv2
+
+    from ._unit import _mask
+
+    aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
+    stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
+    out = {}
+    for ep_id, (dm, _) in depth_maps.items():
+        control = (_control_pixels(site, dm, stable) if stable is not None
+                   else np.zeros((camera.height, camera.width), bool))
+        if not control.any():
+            out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
+                          "space": cam.mask_space, "aoi_img": aoi, "stable_img": stable,
+                          "control_img": control}
+            continue
+        key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
+                     "stable": _file_hash(cam.masks.get("stable")), "epoch": ep_id,
+                     "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
+        folder = Path(cache_dir) / "masks"
+        folder.mkdir(parents=True, exist_ok=True)
+        a = aoi | control if aoi is not None else control
+        s = stable & ~control
+        paths = {}
+        for name, img in (("aoi", a), ("stable", s)):
+            p = folder / f"{cam.id}_{ep_id}_{name}_{key}.png"
+            if not p.is_file():
+                tmp = p.with_name(p.stem + ".tmp.png")
+                cv2.imwrite(str(tmp), img.astype(np.uint8) * 255)
+                tmp.replace(p)
+            paths[name] = p
+        out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"], "space": "undistorted",
+                      "aoi_img": a, "stable_img": s, "control_img": control}
+    return out
+
+
+def _node_grid(cam, camera, dic, depth_maps, masks, store):
+    """Node centres (x, y) of the grid, and the node rows of every epoch (written once)."""
     from ..dic import DicParams, grid_layout
     from ..store import _monitoring as ms
-    from ._unit import _mask
 
     params = DicParams(**dic)
     tops, lefts = grid_layout(camera.height, camera.width, params)
@@ -166,16 +240,17 @@ def _node_grid(site, cam, camera, dic, depth_maps, store, cache_dir):
     y = np.repeat(tops, lefts.size) + half
     x = np.tile(lefts, tops.size) + half
     ix, iy = np.floor(x + 0.5).astype(int), np.floor(y + 0.5).astype(int)
-    aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
-    stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
-    in_aoi = aoi[iy, ix] if aoi is not None else np.ones(x.size, bool)
-    anchor = stable[iy, ix] if stable is not None else np.zeros(x.size, bool)
     for ep_id, (dm, _) in depth_maps.items():
+        m = masks[ep_id]
+        in_aoi = m["aoi_img"][iy, ix] if m["aoi_img"] is not None else np.ones(x.size, bool)
+        anchor = m["stable_img"][iy, ix] if m["stable_img"] is not None else \
+            np.zeros(x.size, bool)
+        control = m["control_img"][iy, ix]
         if not ms.has_nodes(store, cam.id, ep_id):
             ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
                            dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi,
-                           anchor)
-    return x, y, in_aoi, anchor
+                           anchor, control)
+    return x, y
 
 
 def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, report: RunReport,
@@ -236,7 +311,8 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
 
     depth = _depth_maps(site, camera, list(uniq.values()), cache_dir, report, cam_id,
                         progress_text)
-    x, y, in_aoi, anchor = _node_grid(site, cam, camera, dic, depth, store, cache_dir)
+    masks = _run_masks(site, cam, camera, depth, cache_dir)
+    _node_grid(cam, camera, dic, depth, masks, store)
     tasks = []
     for i, j in todo:
         ep = epochs[i].id
@@ -246,9 +322,9 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             camera_id=cam_id, ref_image=photos[i].image, later_image=photos[j].image,
             ref_path=str(photos[i].path), later_path=str(photos[j].path),
             camera_file=str(cam.file), depth_dir=str(depth[ep][1]), epoch=ep,
-            aoi_mask=str(cam.masks["aoi"]) if "aoi" in cam.masks else None,
-            stable_mask=str(cam.masks["stable"]) if "stable" in cam.masks else None,
-            mask_space=cam.mask_space, dic=dic,
+            aoi_mask=None if masks[ep]["aoi"] is None else str(masks[ep]["aoi"]),
+            stable_mask=None if masks[ep]["stable"] is None else str(masks[ep]["stable"]),
+            mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
             max_shift_px=float(site.stabilise.get("max_shift_px", 10.0)),
             motion_model=str(site.stabilise.get("model", "translation")),
@@ -353,7 +429,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     store.set_meta(meta_key, key)
     creport["series_rows"] = len(rows)
     creport["nodes_measured"] = int(sol.measured.sum())
-    creport["nodes_restarted"] = int((restart > 0).sum())
+    creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
 
 
 def _fl(v):

@@ -73,7 +73,7 @@ def migration_v3(conn: sqlite3.Connection) -> None:
         camera TEXT NOT NULL, epoch TEXT NOT NULL, node_id INTEGER NOT NULL,
         col REAL NOT NULL, row REAL NOT NULL,
         x REAL, y REAL, z REAL, theta_deg REAL, gsd_m REAL,
-        in_aoi INTEGER NOT NULL, anchor INTEGER NOT NULL,
+        in_aoi INTEGER NOT NULL, anchor INTEGER NOT NULL, control INTEGER NOT NULL,
         UNIQUE (camera, epoch, node_id));
     CREATE TABLE series (
         fid INTEGER PRIMARY KEY,
@@ -187,7 +187,7 @@ def has_nodes(store, camera: str, epoch: str) -> bool:
 
 
 def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, in_aoi,
-                anchor) -> None:
+                anchor, control) -> None:
     """The node grid of one camera and surface epoch (PointZ; empty point without depth)."""
     from ._gpkg import point_blob, update_extent
 
@@ -196,10 +196,10 @@ def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, 
         conn.execute("DELETE FROM nodes WHERE camera = ? AND epoch = ?", (camera, epoch))
         conn.executemany(
             "INSERT INTO nodes (geom, camera, epoch, node_id, col, row, x, y, z, theta_deg, "
-            "gsd_m, in_aoi, anchor) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            "gsd_m, in_aoi, anchor, control) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             [(point_blob(xyz[i, 0], xyz[i, 1], xyz[i, 2], sid), camera, epoch, i,
               float(cols[i]), float(rows_px[i]), _f(xyz[i, 0]), _f(xyz[i, 1]), _f(xyz[i, 2]),
-              _f(theta[i]), _f(gsd[i]), int(in_aoi[i]), int(anchor[i]))
+              _f(theta[i]), _f(gsd[i]), int(in_aoi[i]), int(anchor[i]), int(control[i]))
              for i in range(len(cols))])
         ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
         if ext[0] is not None:
@@ -265,10 +265,12 @@ def series_arrays(store, camera: str):
 
 def node_table(store, camera: str, epoch: str):
     """``{column: array}`` of a camera's nodes on one epoch, ordered by node id."""
-    rows = store.query("SELECT node_id, col, row, x, y, z, theta_deg, gsd_m, in_aoi, anchor "
+    rows = store.query("SELECT node_id, col, row, x, y, z, theta_deg, gsd_m, in_aoi, anchor, "
+                       "control "
                        "FROM nodes WHERE camera = ? AND epoch = ? ORDER BY node_id",
                        (camera, epoch))
-    names = ("node_id", "col", "row", "x", "y", "z", "theta_deg", "gsd_m", "in_aoi", "anchor")
+    names = ("node_id", "col", "row", "x", "y", "z", "theta_deg", "gsd_m", "in_aoi", "anchor",
+             "control")
     a = _np.array([[_np.nan if v is None else v for v in r] for r in rows], dtype=float)
     return {k: (a[:, i] if a.size else _np.zeros(0)) for i, k in enumerate(names)}
 
@@ -325,3 +327,10 @@ def last_epoch_of_nodes(store, camera: str) -> dict:
 
 def cameras_with_series(store) -> list:
     return [r[0] for r in store.query("SELECT DISTINCT camera FROM series ORDER BY camera")]
+
+
+def epoch_at(store, camera: str, time_utc: str) -> str | None:
+    """The surface epoch of a camera's series rows at one date (of the restarted nodes)."""
+    r = store.query("SELECT epoch FROM series WHERE camera = ? AND time_utc = ? AND restart = 1 "
+                    "LIMIT 1", (camera, time_utc))
+    return r[0][0] if r else None
