@@ -24,6 +24,7 @@ __all__ = ["main", "CommandResult", "Progress"]
 #: Command modules, in the order ``diphorm --help`` lists them.
 COMMAND_MODULES = (
     "dic",
+    "stabilise",
     "camera",
     "surface",
     "sample",

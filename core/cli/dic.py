@@ -39,12 +39,9 @@ def register(subparsers, common) -> None:
                    help=f"search radius, px (default {d.search})")
     p.add_argument("--mask", metavar="MASK",
                    help="area-of-interest image, same size as REF, non-zero = measure")
-    p.add_argument("--stable-mask", metavar="MASK",
-                   help="stable-anchor image (bedrock, walls), same size as REF, non-zero = "
-                        "stable: the camera motion measured there is removed from u, v")
-    p.add_argument("--max-shift", type=float, default=10.0,
-                   help="camera motion (px) above which a 'recalibrate' warning is given "
-                        "(default 10)")
+    from .stabilise import add_motion_options
+
+    add_motion_options(p)  # --stable-mask, --camera, --motion-model, --max-shift
     p.add_argument("--ncc-min", type=float, default=d.ncc_min,
                    help=f"minimum NCC of an ok node (default {d.ncc_min})")
     p.add_argument("--percentile", type=float, default=d.percentile,
@@ -74,20 +71,19 @@ def run(args):
     params = DicParams(patch=args.patch, spacing=args.spacing, search=args.search,
                        ncc_min=args.ncc_min, percentile=args.percentile, refine=args.refine,
                        workers=args.workers)
-    result = match_files(args.reference, args.deformed, params, mask_path=args.mask,
-                         progress=Progress("dic", quiet=args.quiet or args.json))
+    progress = Progress("dic", quiet=args.quiet or args.json)
     motion = None
-    if args.stable_mask:
+    if args.stable_mask:  # camera motion on the anchors, removed from the AOI's nodes
         import sys
 
-        from ..stabilise import estimate_translation, remove_motion
+        from .stabilise import stabilised_dic
 
-        anchors = match_files(args.reference, args.deformed, params, mask_path=args.stable_mask)
-        motion = estimate_translation(anchors, max_shift_px=args.max_shift)
-        result = remove_motion(result, motion)
-        if motion.recalibrate:
-            print(f"diphorm dic: warning: the camera moved by ({motion.du:.2f}, {motion.dv:.2f})"
-                  f" px, more than {args.max_shift} px: recalibrate it", file=sys.stderr)
+        result, motion = stabilised_dic(args.reference, args.deformed, params, args, progress)
+        for warning in motion.warnings:
+            print(f"diphorm dic: warning: {warning}", file=sys.stderr)
+    else:
+        result = match_files(args.reference, args.deformed, params, mask_path=args.mask,
+                             progress=progress)
     write_nodes(out, result)
     if args.plot:
         from ..io.images import read_image
@@ -112,8 +108,9 @@ def run(args):
             f"{summary['median_ncc'] if summary['median_ncc'] is not None else 'n/a'}; "
             f"{s['seconds']:.2f} s → {out}")
     if motion is not None:
-        text += (f"\ncamera motion removed: ({motion.du:+.3f}, {motion.dv:+.3f}) px ± "
-                 f"{motion.sigma_px:.3f} from {motion.n_anchors} stable anchors")
+        from ..stabilise import describe_motion
+
+        text += "\ncamera motion removed: " + describe_motion(motion)
     return CommandResult(summary=summary, text=text)
 
 

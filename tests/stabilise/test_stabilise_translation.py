@@ -34,13 +34,16 @@ def test_translation_is_robust_to_outliers(rng):
     # its rank by 5/38, i.e. by ≈ 0.2σ = 0.002 px; 0.008 px is 3σ of the two together.
     assert m.du == pytest.approx(MOTION[0], abs=0.008)
     assert m.dv == pytest.approx(MOTION[1], abs=0.008)
-    assert m.n_anchors == 38 and not m.recalibrate
-    assert 0.005 < m.spread_px < 0.03  # the robust spread sees the 0.01 px noise, not the outliers
+    assert m.n_used + m.n_rejected == 38 and m.n_rejected >= 5 and not m.recalibrate
+    # the residual of the anchors kept sees the 0.01 px noise (RMS of a 2-D residual: 0.014 px),
+    # not the outliers
+    assert 0.007 < m.residual_rms_px < 0.03
 
 
 def test_large_motion_asks_for_recalibration():
     m = estimate_translation(nodes([12.0] * 6, [0.0] * 6), max_shift_px=10)
     assert m.recalibrate and json.dumps(m.to_dict())
+    assert "max_shift_px" in m.warnings[0] and "12.00 px" in m.warnings[0]
 
 
 def test_too_few_anchors_is_an_error():
@@ -98,7 +101,9 @@ def test_cli_stable_mask_removes_a_camera_shake(tmp_path):
 
 def test_cli_stable_mask_on_texture_less_anchors_fails_cleanly(tmp_path, capsys):
     ref = fractal_texture((120, 160), seed=1)
-    ref[:, :60] = 128.0  # the "stable" area is a blank wall: nothing to correlate
+    # the "stable" area is a blank wall (and so are the patches of its nodes): nothing to
+    # correlate
+    ref[:, :80] = 128.0
     cv2.imwrite(str(tmp_path / "ref.png"), np.clip(ref, 0, 255).astype(np.uint8))
     stable = np.zeros((120, 160), np.uint8)
     stable[:, :60] = 255

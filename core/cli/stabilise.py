@@ -1,0 +1,244 @@
+"""``diphorm stabilise``: the camera motion of a series of photos, on stable anchors (§2.2, §3.3).
+
+Example::
+
+    diphorm stabilise ref.jpg later_photos/ --camera cam1.json --stable-mask stable.png \\
+        --out motion.csv --plot motion.png --json
+
+(The site form, ``diphorm stabilise SITE`` over the selected photos of the store, comes with the
+site's photo selection.)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import DiphormError, InputError
+
+NAME = "stabilise"
+PHOTO_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff")
+
+
+def add_motion_options(p, with_stable_mask: bool = True) -> None:
+    """The options shared by ``dic`` and ``stabilise``: camera, model, limits."""
+    from ..stabilise import MODELS
+
+    if with_stable_mask:
+        p.add_argument("--stable-mask", metavar="MASK",
+                       help="stable-anchor image (bedrock, walls), same size as REF, non-zero = "
+                            "stable: the camera motion measured there is removed from u, v")
+    p.add_argument("--camera", metavar="CAMERA",
+                   help="camera file (DIPHORM JSON, OpenCV, Metashape) whose K the undistorted "
+                        "photos keep; needed by the rotation model")
+    p.add_argument("--motion-model", choices=MODELS, default=None,
+                   help="camera-motion model fitted on the stable anchors (default: rotation "
+                        "with --camera, translation without)")
+    p.add_argument("--max-shift", type=float, default=10.0,
+                   help="camera motion (px, anywhere in the image) above which a "
+                        "'recalibrate' warning is given (default 10)")
+
+
+def _camera(path):
+    if not path:
+        return None
+    from ..camera import import_camera
+
+    return import_camera(path)
+
+
+def stabilise_params(args):
+    from ..stabilise import StabiliseParams
+
+    model = args.motion_model or ("rotation" if args.camera else "translation")
+    if model == "rotation" and not args.camera:
+        raise InputError("--motion-model rotation needs --camera (the K of the undistorted "
+                         "photos); or choose homography, similarity or translation")
+    return StabiliseParams(model=model, max_shift_px=args.max_shift)
+
+
+def _read(path, what):
+    from ..io.images import read_image
+
+    return read_image(path, grey=False)
+
+
+def _mask(path, shape):
+    from ..io.images import read_image
+
+    if path is None:
+        return None
+    m = read_image(path, grey=True)
+    if m.shape != tuple(shape[:2]):
+        raise InputError(f"mask {path} is {m.shape[1]}×{m.shape[0]} px but the photos are "
+                         f"{shape[1]}×{shape[0]} px; draw the mask on the reference")
+    return m > 0
+
+
+def stabilised_dic(ref_path, def_path, params, args, progress=None):
+    """``dic`` with ``--stable-mask``: the motion on the anchors, then the AOI nodes with it
+    removed. Returns ``(DicResult, CameraMotion)``."""
+    from ..stabilise import correlate_stabilised, stabilise_pair
+
+    ref = _read(ref_path, "reference")
+    dfm = _read(def_path, "later")
+    if ref.shape[:2] != dfm.shape[:2]:
+        raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} "
+                         f"px, {def_path} is {dfm.shape[1]}×{dfm.shape[0]} px")
+    sp = stabilise_params(args)
+    camera = _camera(args.camera)
+    _check_camera(camera, ref.shape, args.camera)
+    stable = _mask(args.stable_mask, ref.shape)
+    aoi = _mask(args.mask, ref.shape)
+    motion = stabilise_pair(ref, dfm, camera, stable, sp, params)
+    result = correlate_stabilised(ref, dfm, motion, params, aoi, warp=sp.warp, progress=progress)
+    return result, motion
+
+
+def _check_camera(camera, shape, path):
+    if camera is not None and (camera.width, camera.height) != (shape[1], shape[0]):
+        raise InputError(f"camera {path} is for {camera.width}×{camera.height} px photos, these "
+                         f"are {shape[1]}×{shape[0]} px")
+
+
+def register(subparsers, common) -> None:
+    from ..dic import DicParams
+
+    d = DicParams()
+    p = subparsers.add_parser(
+        NAME, parents=[common], help="camera motion of a series of photos (stable anchors)",
+        description=(
+            "Measure how the camera turned between a reference photo and each later photo, on "
+            "the stable anchors (bedrock, walls): correlate the anchors (after a coarse search "
+            "on reduced photos, so shakes of tens of px are found), fit the motion model "
+            "(rotation K R K^-1 by default: angles in degrees), and write one row per photo "
+            "(model parameters and their sigma, anchors used/rejected, residual RMS, "
+            "'recalibrate' warnings), a plot of the motion over time and the drift warnings. "
+            "Photos must be undistorted with the camera given. Example: diphorm stabilise "
+            "ref.jpg later/ --camera cam1.json --stable-mask stable.png --out motion.csv "
+            "--plot motion.png"))
+    p.add_argument("reference", metavar="REF", help="reference photo (undistorted)")
+    p.add_argument("later", metavar="LATER", nargs="+",
+                   help="later photos of the same camera, or folders of them")
+    add_motion_options(p, with_stable_mask=False)
+    p.add_argument("--stable-mask", metavar="MASK", required=True,
+                   help="stable-anchor image, same size as REF, non-zero = stable")
+    p.add_argument("--patch", type=int, default=d.patch, help=f"anchor patch, px ({d.patch})")
+    p.add_argument("--spacing", type=int, default=d.spacing,
+                   help=f"anchor grid spacing, px ({d.spacing})")
+    p.add_argument("--search", type=int, default=d.search,
+                   help=f"search radius around the coarse estimate, px ({d.search})")
+    p.add_argument("--timezone", default="UTC",
+                   help="time zone of the photos' EXIF times (default UTC), for the drift check")
+    p.add_argument("--drift-deg-per-day", type=float, default=None,
+                   help="steady turn (°/day) that raises the drift warning (default 0.005)")
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="motion table to write: .csv (one row per photo) or .json")
+    p.add_argument("--plot", metavar="PNG", help="also plot the motion over time")
+    p.add_argument("--stabilised-dir", metavar="DIR",
+                   help="also write each later photo remapped into the reference geometry "
+                        "(for viewing and animation)")
+    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    p.set_defaults(run=run)
+
+
+def _photos(items, reference) -> list:
+    out = []
+    ref = Path(reference).resolve()
+    for item in items:
+        q = Path(item)
+        if q.is_dir():
+            out += sorted(f for f in q.iterdir() if f.suffix.lower() in PHOTO_SUFFIXES
+                          and f.resolve() != ref)
+        elif q.is_file():
+            out.append(q)
+        else:
+            raise InputError(f"photo or folder not found: {q}")
+    if not out:
+        raise InputError(f"no later photos ({', '.join(PHOTO_SUFFIXES)}) in {', '.join(items)}")
+    return out
+
+
+def run(args):
+    import sys
+
+    import numpy as np
+
+    from ..dic import DicParams
+    from ..stabilise import (
+        DriftLimits,
+        MotionRecord,
+        drift_warnings,
+        photo_time_utc,
+        plot_motion_series,
+        stabilise_pair,
+        stabilised_image,
+        write_motion_table,
+    )
+    from . import CommandResult, Progress
+
+    out = Path(args.out)
+    if out.suffix.lower() not in (".csv", ".json"):
+        raise InputError(f"--out {out}: use a .csv or .json file name")
+    if args.plot and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise InputError(f"--plot {args.plot}: use a .png, .pdf or .svg file name")
+    photos = _photos(args.later, args.reference)
+    sp = stabilise_params(args)
+    dp = DicParams(patch=args.patch, spacing=args.spacing, search=args.search,
+                   workers=args.workers)
+    limits = DriftLimits(**({} if args.drift_deg_per_day is None
+                            else {"drift_deg_per_day": args.drift_deg_per_day}))
+    camera = _camera(args.camera)
+    ref = _read(args.reference, "reference")
+    _check_camera(camera, ref.shape, args.camera)
+    stable = _mask(args.stable_mask, ref.shape)
+    progress = Progress("stabilise", quiet=args.quiet or args.json)
+    records = []
+    for i, path in enumerate(photos):
+        later = _read(path, "later")
+        t = photo_time_utc(path, args.timezone)
+        try:
+            if later.shape[:2] != ref.shape[:2]:
+                raise InputError(f"{path.name} is {later.shape[1]}×{later.shape[0]} px, the "
+                                 f"reference {ref.shape[1]}×{ref.shape[0]} px")
+            motion = stabilise_pair(ref, later, camera, stable, sp, dp)
+        except DiphormError as exc:  # one bad photo (fog, snow) does not stop the series
+            records.append(MotionRecord(path.name, t, None, error=str(exc)))
+        else:
+            records.append(MotionRecord(path.name, t, motion.to_dict()))
+            if args.stabilised_dir:
+                import cv2
+
+                d = Path(args.stabilised_dir)
+                d.mkdir(parents=True, exist_ok=True)
+                cv2.imwrite(str(d / f"{path.stem}_stabilised.png"), stabilised_image(later, motion))
+        progress(100.0 * (i + 1) / len(photos))
+    timed = [(r.time, r.motion) for r in records if r.motion and r.time is not None]
+    drift = drift_warnings(timed, limits)
+    write_motion_table(out, records, extra={"reference": str(args.reference),
+                                            "drift_warnings": drift,
+                                            "settings": sp.to_dict()})
+    if args.plot and any(r.motion for r in records):
+        plot_motion_series(args.plot, records)
+    ok = [r for r in records if r.motion]
+    flagged = [r.photo for r in ok if r.motion["recalibrate"]]
+    for r in ok:
+        for w in r.motion["warnings"]:
+            print(f"diphorm stabilise: warning: {r.photo}: {w}", file=sys.stderr)
+    for w in drift:
+        print(f"diphorm stabilise: warning: {w}", file=sys.stderr)
+    rms = [r.motion["residual_rms_px"] for r in ok]
+    summary = {
+        "photos": len(records), "stabilised": len(ok),
+        "failed": {r.photo: r.error for r in records if r.error},
+        "model": sp.model, "recalibrate": flagged, "drift_warnings": drift,
+        "median_residual_rms_px": float(np.median(rms)) if rms else None,
+        "max_shift_px": max((r.motion["shift_px"] for r in ok), default=None),
+        "out": str(out), "motions": {r.photo: r.motion for r in ok},
+    }
+    if args.plot:
+        summary["plot"] = str(args.plot)
+    text = (f"{len(ok)} of {len(records)} photos stabilised ({sp.model} model); median anchor "
+            f"residual {summary['median_residual_rms_px'] or float('nan'):.3f} px; largest "
+            f"motion {summary['max_shift_px'] or float('nan'):.2f} px; "
+            f"{len(flagged)} to recalibrate; {len(drift)} drift warning(s) → {out}")
+    return CommandResult(summary=summary, text=text)
