@@ -48,10 +48,21 @@ QUALITY_KEYS = {
     "min_rating": ((int,), lambda v: 1 <= v <= 5, "an integer 1–5"),
     "per_day": _POS_INT,
 }
-STABILISE_KEYS = {
+_FRACTION = ((int, float), lambda v: 0 < v <= 1, "a number in (0, 1]")
+STABILISE_KEYS = {  # see core/stabilise (StabiliseParams, DriftLimits) and docs/site_toml.md
     "max_shift_px": _POS_NUM,
-    "model": ((str,), lambda v: v in ("rigid", "similarity", "translation"),
-              '"translation", "rigid" or "similarity"'),
+    "model": ((str,), lambda v: v in ("rotation", "homography", "similarity", "translation"),
+              '"rotation", "homography", "similarity" or "translation"'),
+    "residual_max_px": _POS_NUM,
+    "rejected_max_fraction": _FRACTION,
+    "min_anchors": ((int,), lambda v: v >= 3, "an integer ≥ 3"),
+    "coarse": ((bool,), lambda v: True, "true or false"),
+    "weights": ((str,), lambda v: v in ("sigma", "equal"), '"sigma" or "equal"'),
+    "warp": ((str,), lambda v: v in ("auto", "always", "never"), '"auto", "always" or "never"'),
+    "drift_deg_per_day": _POS_NUM,
+    "drift_px_per_day": _POS_NUM,
+    "drift_min_days": _POS_NUM,
+    "drift_confidence": ((int, float), lambda v: 0.5 <= v < 1, "a number in [0.5, 1)"),
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
             "targets", "dic", "projection", "quality", "stabilise", "truth", "generator"}
