@@ -487,8 +487,11 @@ def calibrate_from_gcps(
         )
     for s in sets:
         names = [s.where(i) for i in range(len(s))]
+        # A plane of GCPs is refused only without start intrinsics (the DLT needs depth);
+        # with them, whether the focal length is determined is decided after the adjustment
+        # from its covariance (a tilted plane seen obliquely fixes f, one seen head-on not).
         warnings += check_gcp_geometry(s.ids, s.xyz, s.uv, width, height, names=names,
-                                       planar_ok=not refine or len(sets) > 1)
+                                       planar_ok=K is not None or len(sets) > 1)
     origin = np.mean(np.vstack([s.xyz for s in sets]), axis=0)
     Xs = [s.xyz - origin for s in sets]
     uvs = [s.uv for s in sets]
@@ -575,6 +578,12 @@ def calibrate_from_gcps(
         unit = "_px" if name in ("f", "cx", "cy") else ""
         sigma[name + unit] = float(math.sqrt(max(cov[i, i], 0.0)))
 
+    if "f" in refine:
+        R0 = model.pose(p, 0)[0]
+        warnings += focal_determination(J, s2, refine.index("f"), len(refine) + 3, R0[2],
+                                        model.intrinsics(p)[0][0, 0],
+                                        np.vstack([X[mk] for X, mk in zip(Xs, masks)]))
+
     cams, residuals, outliers = [], [], []
     meta = dict(metadata or {})
     for v, s in enumerate(sets):
@@ -626,6 +635,69 @@ def calibrate_from_gcps(
     report(100)
     return CalibrationResult(cams[0], cams, residuals, rm, sigma, cov, names, refine,
                              outliers, warnings)
+
+
+#: Picking error (px) assumed when judging whether GCPs determine the focal length: the fit's
+#: own a-posteriori σ when larger (a noise-free synthetic fit must not look determined).
+PICK_SIGMA_PX = 0.5
+#: Relative 1σ of f above which a refinement of f is refused (undetermined), and above which
+#: it is warned about.
+F_SIGMA_REFUSE = 0.02
+F_SIGMA_WARN = 0.005
+#: A plane of GCPs within this angle (°) of the image plane is refused whatever σ_f says: there
+#: f is separated from the camera's distance only by the distortion model being exact
+#: (the correlation of f with the distance is −1.000).
+HEAD_ON_DEG = 5.0
+
+
+def focal_determination(J: np.ndarray, s2: float, i_f: int, i_centre: int, view_dir,
+                        f_px: float, X: np.ndarray) -> list[str]:
+    """Is the focal length determined by the GCPs? Judge it from the adjustment's covariance.
+
+    ``J`` is the Jacobian of the residuals (px) at the solution, ``i_f`` the column of ``f``,
+    ``i_centre`` the first of the three columns of the (first) camera centre, ``view_dir`` its
+    optical axis (world), ``X`` the inlier GCPs (local frame). The σ of ``f`` is evaluated for
+    picks of ``max(σ₀, 0.5 px)``; its correlation with the camera's distance along the axis is
+    what a plane seen head-on makes ±1 (moving closer and widening the lens look alike).
+
+    Returns warnings (σ_f above 0.5 % of f); raises :class:`CalibrationError` when σ_f exceeds
+    2 % of f, or when the GCPs lie on a plane within 5° of the image plane (head-on).
+    """
+    norms = np.linalg.norm(J, axis=0)
+    norms[norms == 0] = 1.0
+    Jn = J / norms
+    sv = np.linalg.svd(Jn, compute_uv=False)
+    d = np.asarray(view_dir, dtype=np.float64)
+    c = slice(i_centre, i_centre + 3)
+    if sv[-1] <= 1e-12 * sv[0]:
+        sf, corr = float("inf"), 1.0
+    else:
+        N = np.linalg.inv(Jn.T @ Jn) / np.outer(norms, norms)
+        pick = max(math.sqrt(s2) if math.isfinite(s2) else 0.0, PICK_SIGMA_PX)
+        sf = pick * math.sqrt(max(N[i_f, i_f], 0.0))
+        var_d = float(d @ N[c, c] @ d)
+        corr = float(N[i_f, c] @ d) / math.sqrt(max(N[i_f, i_f] * var_d, 1e-300))
+    ext = np.linalg.svd(X - X.mean(axis=0), full_matrices=False)
+    thick = float(ext[1][2] / ext[1][0])
+    tilt = math.degrees(math.acos(min(1.0, abs(float(ext[2][2] @ d)))))
+    rel = sf / f_px
+    how = (f"σ_f = {sf:.0f} px ({100 * rel:.2f} % of f) for {PICK_SIGMA_PX:g} px picks, "
+           f"correlation of f with the camera's distance along its view {corr:+.3f}; GCPs: "
+           f"thickness/extent {thick:.3f}" + (f", their plane tilted {tilt:.0f}° from the "
+                                              "image plane" if thick < 0.02 else ""))
+    head_on = thick < 0.02 and tilt < HEAD_ON_DEG
+    if not rel <= F_SIGMA_REFUSE or head_on:
+        why = ("the GCPs lie on a plane seen nearly head-on: moving the camera closer and "
+               "widening the lens look the same" if thick < 0.02 and tilt < 15 else
+               "the GCPs do not constrain it")
+        raise CalibrationError(
+            f"the focal length is not determined by these GCPs ({how}): {why}; add GCPs at "
+            "other depths or on a slope seen obliquely, or start from known intrinsics "
+            "(--intrinsics) without refining f")
+    if rel > F_SIGMA_WARN:
+        return [f"the focal length is only loosely determined by these GCPs ({how}); check "
+                "it against the lens, or add GCPs at other depths"]
+    return []
 
 
 # ---------------------------------------------------------------------- chessboard

@@ -165,8 +165,11 @@ def test_collinear_and_coplanar_gcps(truth):
     X = truth.centre + rays * (350.0 / (rays @ n))[:, None]
     uv, _ = truth.project(X)
     g = GcpSet([f"P{i}" for i in range(12)], X, uv)
-    with pytest.raises(CalibrationError, match="coplanar.*non-planar"):
+    # a plane seen head-on: the focal length is undetermined (see test_cam_sloping_gcps.py)
+    with pytest.raises(CalibrationError, match="not determined.*head-on"):
         calibrate_from_gcps(g, W, H, K=TRUE_K, dist=TRUE_DIST, refine="f")
+    with pytest.raises(CalibrationError, match="coplanar.*non-planar"):  # no start intrinsics
+        calibrate_from_gcps(g, W, H, refine="f")
     res = calibrate_from_gcps(g, W, H, K=TRUE_K, dist=TRUE_DIST)  # pose only: a warning
     assert any("coplanar" in w for w in res.warnings)
 
