@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import DiphormError, InputError
+from ..errors import InputError
 
 NAME = "stabilise"
 PHOTO_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff")
@@ -161,19 +161,8 @@ def _photos(items, reference) -> list:
 def run(args):
     import sys
 
-    import numpy as np
-
     from ..dic import DicParams
-    from ..stabilise import (
-        DriftLimits,
-        MotionRecord,
-        drift_warnings,
-        photo_time_utc,
-        plot_motion_series,
-        stabilise_pair,
-        stabilised_image,
-        write_motion_table,
-    )
+    from ..stabilise import DriftLimits, plot_motion_series, stabilise_series, write_motion_table
     from . import CommandResult, Progress
 
     out = Path(args.out)
@@ -187,58 +176,27 @@ def run(args):
                    workers=args.workers)
     limits = DriftLimits(**({} if args.drift_deg_per_day is None
                             else {"drift_deg_per_day": args.drift_deg_per_day}))
-    camera = _camera(args.camera)
-    ref = _read(args.reference, "reference")
-    _check_camera(camera, ref.shape, args.camera)
-    stable = _mask(args.stable_mask, ref.shape)
-    progress = Progress("stabilise", quiet=args.quiet or args.json)
-    records = []
-    for i, path in enumerate(photos):
-        later = _read(path, "later")
-        t = photo_time_utc(path, args.timezone)
-        try:
-            if later.shape[:2] != ref.shape[:2]:
-                raise InputError(f"{path.name} is {later.shape[1]}×{later.shape[0]} px, the "
-                                 f"reference {ref.shape[1]}×{ref.shape[0]} px")
-            motion = stabilise_pair(ref, later, camera, stable, sp, dp)
-        except DiphormError as exc:  # one bad photo (fog, snow) does not stop the series
-            records.append(MotionRecord(path.name, t, None, error=str(exc)))
-        else:
-            records.append(MotionRecord(path.name, t, motion.to_dict()))
-            if args.stabilised_dir:
-                import cv2
-
-                d = Path(args.stabilised_dir)
-                d.mkdir(parents=True, exist_ok=True)
-                cv2.imwrite(str(d / f"{path.stem}_stabilised.png"), stabilised_image(later, motion))
-        progress(100.0 * (i + 1) / len(photos))
-    timed = [(r.time, r.motion) for r in records if r.motion and r.time is not None]
-    drift = drift_warnings(timed, limits)
-    write_motion_table(out, records, extra={"reference": str(args.reference),
-                                            "drift_warnings": drift,
-                                            "settings": sp.to_dict()})
-    if args.plot and any(r.motion for r in records):
-        plot_motion_series(args.plot, records)
-    ok = [r for r in records if r.motion]
-    flagged = [r.photo for r in ok if r.motion["recalibrate"]]
-    for r in ok:
+    series = stabilise_series(args.reference, photos, _camera(args.camera), args.stable_mask,
+                              sp, dp, limits, timezone=args.timezone,
+                              stabilised_dir=args.stabilised_dir,
+                              progress=Progress("stabilise", quiet=args.quiet or args.json))
+    write_motion_table(out, series.records, extra={"drift_warnings": series.drift_warnings,
+                                                   "settings": series.settings})
+    if args.plot and series.stabilised:
+        plot_motion_series(args.plot, series.records)
+    for r in series.stabilised:
         for w in r.motion["warnings"]:
             print(f"diphorm stabilise: warning: {r.photo}: {w}", file=sys.stderr)
-    for w in drift:
+    for w in series.drift_warnings:
         print(f"diphorm stabilise: warning: {w}", file=sys.stderr)
-    rms = [r.motion["residual_rms_px"] for r in ok]
-    summary = {
-        "photos": len(records), "stabilised": len(ok),
-        "failed": {r.photo: r.error for r in records if r.error},
-        "model": sp.model, "recalibrate": flagged, "drift_warnings": drift,
-        "median_residual_rms_px": float(np.median(rms)) if rms else None,
-        "max_shift_px": max((r.motion["shift_px"] for r in ok), default=None),
-        "out": str(out), "motions": {r.photo: r.motion for r in ok},
-    }
-    if args.plot:
+    summary = series.summary()
+    summary["out"] = str(out)
+    if args.plot and series.stabilised:
         summary["plot"] = str(args.plot)
-    text = (f"{len(ok)} of {len(records)} photos stabilised ({sp.model} model); median anchor "
-            f"residual {summary['median_residual_rms_px'] or float('nan'):.3f} px; largest "
-            f"motion {summary['max_shift_px'] or float('nan'):.2f} px; "
-            f"{len(flagged)} to recalibrate; {len(drift)} drift warning(s) → {out}")
+    med, big = summary["median_residual_rms_px"], summary["max_shift_px"]
+    text = (f"{summary['stabilised']} of {summary['photos']} photos stabilised ({sp.model} "
+            f"model); median anchor residual {med if med is not None else float('nan'):.3f} "
+            f"px; largest motion {big if big is not None else float('nan'):.2f} px; "
+            f"{len(summary['recalibrate'])} to recalibrate; {len(series.drift_warnings)} drift "
+            f"warning(s) → {out}")
     return CommandResult(summary=summary, text=text)

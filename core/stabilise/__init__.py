@@ -37,13 +37,21 @@ from ._models import (
     remove_motion,
 )
 from ._pair import StabiliseParams, correlate_stabilised, motion_gradient, stabilise_pair
-from ._series import MotionRecord, photo_time_utc, plot_motion_series, write_motion_table
+from ._series import (
+    MotionRecord,
+    SeriesResult,
+    photo_time_utc,
+    plot_motion_series,
+    stabilise_series,
+    write_motion_table,
+)
 
 __all__ = [
     "MODELS",
     "MotionRecord",
     "CameraMotion",
     "DriftLimits",
+    "SeriesResult",
     "StabiliseParams",
     "coarse_motion",
     "correlate_stabilised",
@@ -58,6 +66,7 @@ __all__ = [
     "reduction_factor",
     "remove_motion",
     "stabilise_pair",
+    "stabilise_series",
     "stabilised_image",
     "warp_exact",
     "write_motion_table",

@@ -13,7 +13,8 @@ from pathlib import Path
 from ..errors import InputError
 from ._drift import motion_components
 
-__all__ = ["MotionRecord", "photo_time_utc", "plot_motion_series", "write_motion_table"]
+__all__ = ["MotionRecord", "SeriesResult", "photo_time_utc", "plot_motion_series",
+           "stabilise_series", "write_motion_table"]
 
 
 @dataclass
@@ -143,3 +144,98 @@ def plot_motion_series(path, records, title: str | None = None) -> Path:
     fig.savefig(tmp)
     tmp.replace(p)
     return p
+
+
+@dataclass
+class SeriesResult:
+    """Outcome of :func:`stabilise_series`: one record per later photo, the drift warnings."""
+
+    records: list
+    drift_warnings: list
+    settings: dict
+
+    @property
+    def stabilised(self) -> list:
+        return [r for r in self.records if r.motion]
+
+    def summary(self) -> dict:
+        import numpy as np
+
+        ok = self.stabilised
+        rms = [r.motion["residual_rms_px"] for r in ok]
+        return {
+            "photos": len(self.records), "stabilised": len(ok),
+            "failed": {r.photo: r.error for r in self.records if r.error},
+            "model": self.settings.get("model"),
+            "recalibrate": [r.photo for r in ok if r.motion["recalibrate"]],
+            "drift_warnings": list(self.drift_warnings),
+            "median_residual_rms_px": float(np.median(rms)) if rms else None,
+            "max_shift_px": max((r.motion["shift_px"] for r in ok), default=None),
+            "motions": {r.photo: r.motion for r in ok},
+        }
+
+
+def stabilise_series(reference, photos, camera, stable_mask, params=None, dic_params=None,
+                     limits=None, timezone: str = "UTC", stabilised_dir=None,
+                     progress=None, is_cancelled=None) -> SeriesResult:
+    """Camera motion of each later photo relative to ``reference`` (paths of undistorted photos).
+
+    ``stable_mask`` is a mask image path (non-zero = stable) or a bool array; ``camera`` a
+    :class:`Camera` (its ``K``), or None for models other than ``rotation``. A photo that cannot
+    be stabilised (too few anchors: fog, snow) gets its error in its record and the series
+    goes on. Times come from the photos' EXIF (``timezone`` local time); the drift check
+    uses the photos that have one. With ``stabilised_dir``, each later photo remapped into the
+    reference geometry is written there as ``<name>_stabilised.png``.
+    """
+    import cv2
+    import numpy as np
+
+    from ..errors import CancelledError, DiphormError
+    from ..io.images import read_image
+    from ._coarse import stabilised_image
+    from ._drift import DriftLimits, drift_warnings
+    from ._pair import StabiliseParams, stabilise_pair
+
+    sp = params or StabiliseParams()
+    ref = read_image(reference, grey=False)
+    h, w = ref.shape[:2]
+    if camera is not None and (camera.width, camera.height) != (w, h):
+        raise InputError(f"the camera is for {camera.width}×{camera.height} px photos, "
+                         f"{Path(reference).name} is {w}×{h} px")
+    if isinstance(stable_mask, (str, Path)):
+        m = read_image(stable_mask, grey=True)
+        if m.shape != (h, w):
+            raise InputError(f"stable mask {stable_mask} is {m.shape[1]}×{m.shape[0]} px, the "
+                             f"photos {w}×{h} px; draw it on the (undistorted) reference")
+        stable_mask = m > 0
+    records = []
+    for i, path in enumerate(map(Path, photos)):
+        if is_cancelled is not None and is_cancelled():
+            raise CancelledError("stabilisation cancelled")
+        t = photo_time_utc(path, timezone)
+        try:
+            later = read_image(path, grey=False)
+            if later.shape[:2] != (h, w):
+                raise InputError(f"{path.name} is {later.shape[1]}×{later.shape[0]} px, the "
+                                 f"reference {w}×{h} px")
+            motion = stabilise_pair(ref, later, camera, stable_mask, sp, dic_params)
+        except CancelledError:
+            raise
+        except DiphormError as exc:  # one bad photo does not stop the series
+            records.append(MotionRecord(path.name, t, None, error=str(exc)))
+        else:
+            records.append(MotionRecord(path.name, t, motion.to_dict()))
+            if stabilised_dir:
+                d = Path(stabilised_dir)
+                d.mkdir(parents=True, exist_ok=True)
+                out = stabilised_image(later, motion)
+                tmp = d / f".{path.stem}_stabilised.tmp.png"
+                cv2.imwrite(str(tmp), np.ascontiguousarray(out))
+                tmp.replace(d / f"{path.stem}_stabilised.png")
+        if progress is not None:
+            progress(100.0 * (i + 1) / max(len(photos), 1))
+    lim = limits or DriftLimits()
+    drift = drift_warnings([(r.time, r.motion) for r in records
+                            if r.motion and r.time is not None], lim)
+    return SeriesResult(records, drift, {**sp.to_dict(), **lim.to_dict(),
+                                         "reference": str(reference)})
