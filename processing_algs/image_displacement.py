@@ -9,6 +9,7 @@ from qgis.core import (
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterEnum,
+    QgsProcessingParameterFile,
     QgsProcessingParameterNumber,
     QgsProcessingParameterRasterDestination,
     QgsProcessingParameterRasterLayer,
@@ -18,6 +19,7 @@ from qgis.core import (
 from .algorithm import DiphormAlgorithm
 
 REFINE_METHODS = ("icgn", "parabola")
+MOTION_MODELS = ("rotation", "homography", "similarity", "translation")
 
 
 def layer_path(alg, parameters, name, context):
@@ -48,8 +50,12 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
         "above the given percentile of the valid nodes gets 'percentile' (paper defaults: 40 px "
         "patches, NCC ≥ 0.70, 99th percentile); nodes outside the mask are 'masked', too close "
         "to the border 'edge', on texture-less ground 'no_texture'. Rows are never removed.\n\n"
-        "With a stable-anchor mask (bedrock, walls), the camera's own small motion is measured "
-        "there (median translation) and removed from every node.\n\n"
+        "With a stable-anchor mask (bedrock, walls), the camera's own motion is measured there "
+        "and removed from every node, position by position: with the camera file, as the "
+        "camera turning by three small angles (rotation model, exact whatever the distance of "
+        "the anchors); without it, as a translation (or the model chosen). Large shakes are "
+        "found on reduced photos first. The photos must then be undistorted with that "
+        "camera.\n\n"
         "Outputs: a point layer in pixel coordinates (y flipped, so it overlays the reference "
         "photo opened as a raster) with x, y, u, v, ncc, sigma (1σ, px) and status, and a raster "
         "of the displacement magnitude (px) on the node grid, NoData where the status is not "
@@ -61,6 +67,8 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
     DEFORMED = "DEFORMED"
     MASK = "MASK"
     STABLE_MASK = "STABLE_MASK"
+    CAMERA = "CAMERA"
+    MOTION_MODEL = "MOTION_MODEL"
     PATCH = "PATCH"
     SPACING = "SPACING"
     SEARCH = "SEARCH"
@@ -80,6 +88,13 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
         self.addParameter(QgsProcessingParameterRasterLayer(
             self.STABLE_MASK, self.tr("Stable-anchor mask (non-zero = stable ground): camera "
                                       "motion measured there is removed"), optional=True))
+        self.addParameter(QgsProcessingParameterFile(
+            self.CAMERA, self.tr("Camera file of the undistorted photos (for the rotation "
+                                 "model of the camera motion)"), optional=True))
+        self.addParameter(QgsProcessingParameterEnum(
+            self.MOTION_MODEL, self.tr("Camera-motion model (auto: rotation with a camera "
+                                       "file, translation without)"),
+            options=["auto", *MOTION_MODELS], defaultValue=0))
         self.addParameter(QgsProcessingParameterNumber(
             self.PATCH, self.tr("Patch size (px)"), QgsProcessingParameterNumber.Integer,
             40, minValue=5))
@@ -133,17 +148,26 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
                 f"Displacement nodes must be written to a GeoPackage (.gpkg), not {nodes_path}"))
         mag_path = self.parameterAsOutputLayer(parameters, self.OUTPUT_MAGNITUDE, context)
         feedback.pushInfo(self.tr(f"Correlating {Path(ref).name} → {Path(dfm).name}"))
-        result = match_files(ref, dfm, params, mask_path=mask, **self.core_callbacks(feedback))
-        if stable is not None:
-            from ..core.stabilise import estimate_translation, remove_motion
+        if stable is None:
+            result = match_files(ref, dfm, params, mask_path=mask,
+                                 **self.core_callbacks(feedback))
+        else:
+            from ..core.camera import import_camera
+            from ..core.stabilise import StabiliseParams, describe_motion, stabilised_match_files
 
-            motion = estimate_translation(match_files(ref, dfm, params, mask_path=stable))
-            result = remove_motion(result, motion)
-            feedback.pushInfo(self.tr(
-                f"Camera motion removed: ({motion.du:+.3f}, {motion.dv:+.3f}) px from "
-                f"{motion.n_anchors} stable anchors"))
-            if motion.recalibrate:
-                feedback.reportError(self.tr("The camera moved by more than 10 px: recalibrate"))
+            cam_path = self.parameterAsFile(parameters, self.CAMERA, context)
+            choice = self.parameterAsEnum(parameters, self.MOTION_MODEL, context)
+            model = MOTION_MODELS[choice - 1] if choice else (
+                "rotation" if cam_path else "translation")
+            if model == "rotation" and not cam_path:
+                raise QgsProcessingException(self.tr(
+                    "The rotation model needs the camera file of the undistorted photos"))
+            result, motion = stabilised_match_files(
+                ref, dfm, params, stable, mask, import_camera(cam_path) if cam_path else None,
+                StabiliseParams(model=model), **self.core_callbacks(feedback))
+            feedback.pushInfo(self.tr("Camera motion removed: " + describe_motion(motion)))
+            for warning in motion.warnings:
+                feedback.reportError(self.tr(warning), fatalError=False)
         write_nodes_gpkg(nodes_path, result)
         x0, y0 = float(result.x.min()), float(result.y.min())
         write_raster(mag_path, result.magnitude_grid(fill=-9999.0).astype("float32"),

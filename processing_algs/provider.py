@@ -13,6 +13,7 @@ from .coregister_clouds import CoregisterCloudsAlgorithm
 from .image_displacement import ImageDisplacementAlgorithm
 from .import_camera import ImportCameraAlgorithm
 from .project_displacements import ProjectDisplacementsAlgorithm
+from .stabilise_images import StabiliseImagesAlgorithm
 from .undistort_images import UndistortImagesAlgorithm
 
 ICON = str(Path(__file__).resolve().parent.parent / "icon.png")
@@ -34,6 +35,7 @@ class DiphormProvider(QgsProcessingProvider):
     def loadAlgorithms(self):  # noqa: N802
         for alg in (
             ImageDisplacementAlgorithm(),
+            StabiliseImagesAlgorithm(),
             CalibrateCameraAlgorithm(),
             ImportCameraAlgorithm(),
             UndistortImagesAlgorithm(),

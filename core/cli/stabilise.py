@@ -56,48 +56,13 @@ def stabilise_params(args):
     return StabiliseParams(model=model, max_shift_px=args.max_shift)
 
 
-def _read(path, what):
-    from ..io.images import read_image
-
-    return read_image(path, grey=False)
-
-
-def _mask(path, shape):
-    from ..io.images import read_image
-
-    if path is None:
-        return None
-    m = read_image(path, grey=True)
-    if m.shape != tuple(shape[:2]):
-        raise InputError(f"mask {path} is {m.shape[1]}×{m.shape[0]} px but the photos are "
-                         f"{shape[1]}×{shape[0]} px; draw the mask on the reference")
-    return m > 0
-
-
 def stabilised_dic(ref_path, def_path, params, args, progress=None):
     """``dic`` with ``--stable-mask``: the motion on the anchors, then the AOI nodes with it
     removed. Returns ``(DicResult, CameraMotion)``."""
-    from ..stabilise import correlate_stabilised, stabilise_pair
+    from ..stabilise import stabilised_match_files
 
-    ref = _read(ref_path, "reference")
-    dfm = _read(def_path, "later")
-    if ref.shape[:2] != dfm.shape[:2]:
-        raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} "
-                         f"px, {def_path} is {dfm.shape[1]}×{dfm.shape[0]} px")
-    sp = stabilise_params(args)
-    camera = _camera(args.camera)
-    _check_camera(camera, ref.shape, args.camera)
-    stable = _mask(args.stable_mask, ref.shape)
-    aoi = _mask(args.mask, ref.shape)
-    motion = stabilise_pair(ref, dfm, camera, stable, sp, params)
-    result = correlate_stabilised(ref, dfm, motion, params, aoi, warp=sp.warp, progress=progress)
-    return result, motion
-
-
-def _check_camera(camera, shape, path):
-    if camera is not None and (camera.width, camera.height) != (shape[1], shape[0]):
-        raise InputError(f"camera {path} is for {camera.width}×{camera.height} px photos, these "
-                         f"are {shape[1]}×{shape[0]} px")
+    return stabilised_match_files(ref_path, def_path, params, args.stable_mask, args.mask,
+                                  _camera(args.camera), stabilise_params(args), progress)
 
 
 def register(subparsers, common) -> None:

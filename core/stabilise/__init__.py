@@ -43,6 +43,7 @@ from ._series import (
     photo_time_utc,
     plot_motion_series,
     stabilise_series,
+    stabilised_match_files,
     write_motion_table,
 )
 
@@ -68,6 +69,7 @@ __all__ = [
     "stabilise_pair",
     "stabilise_series",
     "stabilised_image",
+    "stabilised_match_files",
     "warp_exact",
     "write_motion_table",
 ]

@@ -14,7 +14,7 @@ from ..errors import InputError
 from ._drift import motion_components
 
 __all__ = ["MotionRecord", "SeriesResult", "photo_time_utc", "plot_motion_series",
-           "stabilise_series", "write_motion_table"]
+           "stabilise_series", "stabilised_match_files", "write_motion_table"]
 
 
 @dataclass
@@ -203,11 +203,7 @@ def stabilise_series(reference, photos, camera, stable_mask, params=None, dic_pa
         raise InputError(f"the camera is for {camera.width}×{camera.height} px photos, "
                          f"{Path(reference).name} is {w}×{h} px")
     if isinstance(stable_mask, (str, Path)):
-        m = read_image(stable_mask, grey=True)
-        if m.shape != (h, w):
-            raise InputError(f"stable mask {stable_mask} is {m.shape[1]}×{m.shape[0]} px, the "
-                             f"photos {w}×{h} px; draw it on the (undistorted) reference")
-        stable_mask = m > 0
+        stable_mask = _read_mask(stable_mask, (h, w), "stable mask")
     records = []
     for i, path in enumerate(map(Path, photos)):
         if is_cancelled is not None and is_cancelled():
@@ -239,3 +235,50 @@ def stabilise_series(reference, photos, camera, stable_mask, params=None, dic_pa
                             if r.motion and r.time is not None], lim)
     return SeriesResult(records, drift, {**sp.to_dict(), **lim.to_dict(),
                                          "reference": str(reference)})
+
+
+def _read_mask(path, shape, what: str):
+    from ..io.images import read_image
+
+    if path is None:
+        return None
+    m = read_image(path, grey=True)
+    if m.shape != tuple(shape[:2]):
+        raise InputError(f"{what} {path} is {m.shape[1]}×{m.shape[0]} px but the photos are "
+                         f"{shape[1]}×{shape[0]} px; draw the mask on the reference")
+    return m > 0
+
+
+def stabilised_match_files(ref_path, later_path, dic_params, stable_mask_path, mask_path=None,
+                           camera=None, params=None, progress=None, is_cancelled=None):
+    """Correlate two photo files with the camera motion measured on the stable anchors removed.
+
+    The file-level form of :func:`stabilise_pair` + :func:`correlate_stabilised` (what
+    ``diphorm dic --stable-mask`` and ``diphorm:imagedisplacement`` run). Returns
+    ``(DicResult, CameraMotion)``.
+
+    Raises
+    ------
+    InputError
+        Unreadable photos or masks, sizes that differ, a camera for another photo size, too
+        few stable anchors.
+    """
+    from ..io.images import read_image
+    from ._pair import StabiliseParams, correlate_stabilised, stabilise_pair
+
+    sp = params or StabiliseParams()
+    ref = read_image(ref_path, grey=False)
+    later = read_image(later_path, grey=False)
+    if ref.shape[:2] != later.shape[:2]:
+        raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} "
+                         f"px, {later_path} is {later.shape[1]}×{later.shape[0]} px")
+    if camera is not None and (camera.width, camera.height) != (ref.shape[1], ref.shape[0]):
+        raise InputError(f"the camera is for {camera.width}×{camera.height} px photos, "
+                         f"{Path(ref_path).name} is {ref.shape[1]}×{ref.shape[0]} px")
+    stable = _read_mask(stable_mask_path, ref.shape, "stable mask")
+    aoi = _read_mask(mask_path, ref.shape, "mask")
+    motion = stabilise_pair(ref, later, camera, stable, sp, dic_params,
+                            is_cancelled=is_cancelled)
+    result = correlate_stabilised(ref, later, motion, dic_params, aoi, warp=sp.warp,
+                                  progress=progress, is_cancelled=is_cancelled)
+    return result, motion
