@@ -116,8 +116,11 @@ def coarse_motion(ref: np.ndarray, later: np.ndarray, stable_mask: np.ndarray | 
         model = "similarity"
     hr, wr = ra.shape
     patch = int(np.clip(min(hr, wr) // 10, 15, 41))
-    params = DicParams(patch=patch, spacing=max(patch // 2, 8), search=int(search_px),
-                       percentile=100.0, coarse_levels=0, seed_step=1, workers=1)
+    # a few hundred reduced anchors at most: the coarse model only has to land every node
+    # within the dense search
+    spacing = max(patch, int(np.sqrt(hr * wr / 300.0)))
+    params = DicParams(patch=patch, spacing=spacing, search=int(search_px), percentile=100.0,
+                       coarse_levels=0, seed_step=1, max_iter=10, tol_px=0.01)
     fallback = _translation(dx, dy, (wr, hr)).scaled(f)
     try:
         anchors = match_grid(ra, rb, params, mask=None if rm is None else rm > 0.5,

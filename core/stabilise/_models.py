@@ -218,6 +218,40 @@ class CameraMotion:
             "recalibrate": self.recalibrate, "warnings": list(self.warnings)})
 
 
+#: Huber threshold of the robust fit, in units of each anchor's σ.
+HUBER_K = 3.0
+
+
+def _gauss_newton(fun, p, sel, huber: float | None, max_iter: int = 30):
+    """Iteratively reweighted Gauss–Newton on ``fun(p, sel)`` (normalised residuals).
+
+    The models are nearly linear in their parameters near the start (a fixed camera moves by
+    tiny angles): a few iterations converge. Returns ``(p, residuals, Jacobian)``.
+    """
+    p = np.asarray(p, dtype=np.float64).copy()
+    for _ in range(max_iter):
+        r = fun(p, sel)
+        J = np.empty((r.size, p.size))
+        for k in range(p.size):
+            h = 1e-6 * max(1.0, abs(p[k]))
+            q = p.copy()
+            q[k] += h
+            J[:, k] = (fun(q, sel) - r) / h
+        w = np.ones(r.size) if huber is None else np.minimum(1.0, huber / np.maximum(
+            np.abs(r), 1e-300))
+        A = J.T @ (w[:, None] * J)
+        g = J.T @ (w * r)
+        try:
+            step = -np.linalg.solve(A, g)
+        except np.linalg.LinAlgError:
+            step = -np.linalg.lstsq(A, g, rcond=None)[0]
+        p += step
+        if np.all(np.abs(step) <= 1e-10 * np.maximum(1.0, np.abs(p))):
+            break
+    r = fun(p, sel)
+    return p, r, J
+
+
 def _start(model: str, x, y, u, v, K, N, Ni) -> np.ndarray:
     """Start vector from the median translation (good for every fixed-camera motion)."""
     tx, ty = float(np.median(u)), float(np.median(v))
@@ -297,8 +331,6 @@ def estimate_motion(anchors, K: np.ndarray | None = None, model: str = "rotation
         Too few ok anchors (fog, snow, a mask that misses the stable ground), or ``rotation``
         without ``K``.
     """
-    from scipy.optimize import least_squares
-
     if model not in MODELS:
         raise InputError(f"unknown motion model {model!r}; choose one of {', '.join(MODELS)}")
     if model == "rotation":
@@ -347,25 +379,19 @@ def estimate_motion(anchors, K: np.ndarray | None = None, model: str = "rotation
     p = _start(model, x, y, u, v, K, N, Ni)
     inl = np.ones(n, bool)
     for _ in range(8):
-        res = least_squares(resid, p, args=(inl,), loss="huber", f_scale=3.0, method="trf",
-                            x_scale="jac")
-        p = res.x
+        p = _gauss_newton(resid, p, inl, huber=HUBER_K)[0]
         xs, ys = homography_apply(_matrix(model, p, K, N, Ni), x, y)
         e = np.hypot(xs - xt, ys - yt)
         z = e / sig
         # median of the norm of a 2-D Gaussian = 1.1774 σ
         limit = 3.5 * float(np.median(z[inl])) / 1.1774
         new = (z <= limit) | (e <= OUTLIER_MIN_PX)
-        if new.sum() < need:
-            break
-        if np.array_equal(new, inl):
+        if new.sum() < need or np.array_equal(new, inl):
             break
         inl = new
-    res = least_squares(resid, p, args=(inl,), method="trf", x_scale="jac")
-    p = res.x
-    J = res.jac
+    p, r, J = _gauss_newton(resid, p, inl, huber=None)
     dof = J.shape[0] - J.shape[1]
-    s2 = float(np.sum(res.fun ** 2) / dof) if dof > 0 else float("nan")
+    s2 = float(np.sum(r ** 2) / dof) if dof > 0 else float("nan")
     cov = s2 * np.linalg.pinv(J.T @ J)
     H = _matrix(model, p, K, N, Ni)
     xs, ys = homography_apply(H, x, y)

@@ -13,9 +13,11 @@ from ._models import MODELS, CameraMotion, estimate_motion
 
 __all__ = ["StabiliseParams", "correlate_stabilised", "motion_gradient", "stabilise_pair"]
 
-#: Displacement variation (px) across half a patch above which the later photo is remapped into
-#: the reference geometry before measuring (see :func:`stabilise_pair`).
-WARP_VARIATION_PX = 0.005
+#: Variation of the camera's image motion across half a patch (px) above which the later photo
+#: is remapped into the reference geometry before measuring (see :func:`stabilise_pair`). On
+#: the synthetic turning camera the anchors' bias is ≈ 5 % of this variation: 0.05 px keeps it
+#: near 0.0025 px.
+WARP_VARIATION_PX = 0.05
 
 
 @dataclass(frozen=True)
@@ -45,8 +47,8 @@ class StabiliseParams:
         resampling), as a second pass. A translation-only patch match measures a non-uniform
         image motion at the texture's centre of weight in the patch, not at its centre: a
         turn of a wide-angle camera by a few tenths of a degree makes the motion vary by
-        0.01–0.05 px across a patch, more than the anchors' noise. ``auto`` remaps when the
-        variation across half a patch exceeds 0.005 px.
+        a few tenths of a px across a patch and biases the anchors by ≈ 5 % of that. ``auto``
+        remaps when the variation across half a patch exceeds 0.05 px.
     """
 
     model: str = "rotation"
