@@ -15,7 +15,7 @@ Usage::
     python benchmarks/stabilise_sample_pairs.py --site /tmp/motion_site \\
         [--later CAM1_20231011_103000.jpg ...] [--min-shake-px 0.5] [--out DIR]
 
-Without ``--later`` every photo of the first surface epoch rated ≥ 4 whose true shake exceeds
+Without ``--later`` every photo of the surface epoch rated ≥ 3 whose true shake exceeds
 ``--min-shake-px`` is used. Prints a table and writes ``pairs.json`` in the output folder.
 """
 
@@ -70,7 +70,9 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", default="CAM1_20231010_103000.jpg")
     ap.add_argument("--later", nargs="*", default=None)
     ap.add_argument("--min-shake-px", type=float, default=0.5)
-    ap.add_argument("--min-rating", type=int, default=4)
+    ap.add_argument("--min-rating", type=int, default=3)
+    ap.add_argument("--surface", type=int, default=0,
+                    help="surface epoch (index in site.toml) of the reference and the pairs")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--methods", default="none,translation,rotation,true_shake")
     args = ap.parse_args(argv)
@@ -99,7 +101,9 @@ def main(argv=None) -> int:
         cond = {r["image"]: r for r in csv.DictReader(f)}
     with open(site_dir / site.truth["labels"], newline="") as f:
         rating = {r["image"]: int(r["rating"]) for r in csv.DictReader(f)}
-    end = site.surfaces[1].valid_from if len(site.surfaces) > 1 else None
+    e = args.surface
+    start = site.surfaces[e].valid_from
+    end = site.surfaces[e + 1].valid_from if len(site.surfaces) > e + 1 else None
     if args.later:
         later_names = list(args.later)
     else:
@@ -107,15 +111,17 @@ def main(argv=None) -> int:
             n for n, r in cond.items()
             if n != args.reference and float(r["shake_px"]) > args.min_shake_px
             and rating.get(n, 0) >= args.min_rating
+            and demo.photo_time(images / n, site.timezone) >= start
             and (end is None or demo.photo_time(images / n, site.timezone) < end))
     # calibration and depth map, as the demo (once)
     if not (out / "camera.json").is_file():
         demo.run("camera", "import", cam.metashape, "--out", out / "camera_metashape.json")
         demo.run("calibrate", "--image", ref, "--gcps", cam.gcps, "--crs", site.crs,
                  "--intrinsics", out / "camera_metashape.json", "--out", out / "camera.json")
-    if not (out / "depth_e0").is_dir():
+    depth = out / f"depth_e{e}"
+    if not depth.is_dir():
         demo.run("depthmap", "--camera", out / "camera.json", "--surface",
-                 site.surfaces[0].file, "--out", out / "depth_e0")
+                 site.surfaces[e].file, "--out", depth)
     camera = Camera.load(out / "camera.json")
     K = camera.K
     ref_u = undistort_image(read_image(ref, grey=False), camera)
@@ -149,7 +155,7 @@ def main(argv=None) -> int:
             secs = time.perf_counter() - t0
             stem = f"{Path(name).stem}_{method}"
             write_nodes(out / f"{stem}.csv", res)
-            demo.run("project", "--nodes", out / f"{stem}.csv", "--depth", out / "depth_e0",
+            demo.run("project", "--nodes", out / f"{stem}.csv", "--depth", depth,
                      "--theta-max", site.projection.get("theta_max_deg", 70.0),
                      "--out", out / f"{stem}.gpkg")
             chk = demo.compare_with_truth(site_dir, out / f"{stem}.gpkg", t_ref, t_def)

@@ -383,9 +383,12 @@ def estimate_motion(anchors, K: np.ndarray | None = None, model: str = "rotation
         xs, ys = homography_apply(_matrix(model, p, K, N, Ni), x, y)
         e = np.hypot(xs - xt, ys - yt)
         z = e / sig
-        # median of the norm of a 2-D Gaussian = 1.1774 σ
-        limit = 3.5 * float(np.median(z[inl])) / 1.1774
-        new = (z <= limit) | (e <= OUTLIER_MIN_PX)
+        # An outlier is far from the model both for its own σ and among the anchors in px
+        # (the median of the norm of a 2-D Gaussian is 1.1774 σ): where the model itself does
+        # not fit (a translation for a turn), the σ test alone would drop the best anchors.
+        far_z = z > 3.5 * float(np.median(z[inl])) / 1.1774
+        far_px = e > max(OUTLIER_MIN_PX, 3.5 * float(np.median(e[inl])) / 1.1774)
+        new = ~(far_z & far_px)
         if new.sum() < need or np.array_equal(new, inl):
             break
         inl = new
