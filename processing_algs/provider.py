@@ -14,6 +14,7 @@ from .image_displacement import ImageDisplacementAlgorithm
 from .import_camera import ImportCameraAlgorithm
 from .project_displacements import ProjectDisplacementsAlgorithm
 from .run_monitoring import RunMonitoringAlgorithm
+from .stabilise_images import StabiliseImagesAlgorithm
 from .undistort_images import UndistortImagesAlgorithm
 
 ICON = str(Path(__file__).resolve().parent.parent / "icon.png")
@@ -35,6 +36,7 @@ class DiphormProvider(QgsProcessingProvider):
     def loadAlgorithms(self):  # noqa: N802
         for alg in (
             ImageDisplacementAlgorithm(),
+            StabiliseImagesAlgorithm(),
             CalibrateCameraAlgorithm(),
             ImportCameraAlgorithm(),
             UndistortImagesAlgorithm(),
