@@ -326,9 +326,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             stable_mask=None if masks[ep]["stable"] is None else str(masks[ep]["stable"]),
             mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
-            max_shift_px=float(site.stabilise.get("max_shift_px", 10.0)),
-            motion_model=str(site.stabilise.get("model", "translation")),
-            cache_dir=str(cache_dir)))
+            stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:
         executor, own = _make_executor(options, n_workers)
@@ -365,6 +363,37 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
                 executor.shutdown(wait=True, cancel_futures=True)
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report)
+    _drift(site, store, cam_id, photos, report)
+
+
+def _drift(site, store, cam_id, photos, report) -> None:
+    """The view direction's drift over the record (issue 9's warning), from the pairs' camera
+    motion chained photo to photo (small rotations add)."""
+    from ..stabilise import DriftLimits, drift_warnings
+    from ..store import _monitoring as ms
+
+    step = {(m["ref_image"], m["later_image"]): m for m in ms.pair_motions(store, cam_id)}
+    keys = ("rx_deg", "ry_deg", "rz_deg")
+    total = dict.fromkeys(keys, 0.0)
+    series = []
+    for a, b in zip(photos[:-1], photos[1:]):
+        m = step.get((a.image, b.image))
+        if m is None or m["model"] != "rotation":
+            total = None
+            break
+        for k in keys:
+            total[k] += float(m["params"].get(k) or 0.0)
+        series.append((b.time_utc, {"model": "rotation", "params": dict(total)}))
+    if not total or len(series) < 4:
+        return
+    try:
+        limits = DriftLimits.from_site(site.stabilise)
+    except DiphormError as exc:
+        report.warnings.append({"camera": cam_id, "warning": str(exc)})
+        return
+    for w in drift_warnings(series, limits):
+        report.warnings.append({"camera": cam_id, "warning": w})
+        log.warning("%s: %s", cam_id, w)
 
 
 def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,

@@ -39,8 +39,7 @@ class PairTask:
     mask_space: str                 # "undistorted" | "original"
     dic: dict = field(default_factory=dict)       # DicParams fields
     theta_max_deg: float = 70.0
-    max_shift_px: float = 10.0
-    motion_model: str = "translation"
+    stabilise: dict = field(default_factory=dict)   # the site's [stabilise] table
     cache_dir: str | None = None
 
 
@@ -89,17 +88,13 @@ def _mask(path, space, camera, cache_dir):
     return m > 0
 
 
-def _stabilise(result, anchors, camera, task: PairTask):
-    """Remove the camera motion measured on the anchors; returns (result, motion dict)."""
-    from ..stabilise import estimate_translation, remove_motion
-
-    motion = estimate_translation(anchors, max_shift_px=task.max_shift_px)
+def _motion_record(motion) -> dict:
+    """The camera motion as the store keeps it (``camera_motion`` table)."""
     d = motion.to_dict()
-    info = {"model": "translation", "params": {"du": d["du"], "dv": d["dv"]},
-            "n_used": d["n_anchors"], "n_rejected": 0, "residual_rms_px": d["spread_px"],
-            "shift_px": float(np.hypot(d["du"], d["dv"])), "recalibrate": d["recalibrate"],
-            "warnings": []}
-    return remove_motion(result, motion), info
+    return {"model": d["model"], "params": d.get("params"), "n_used": d.get("n_used"),
+            "n_rejected": d.get("n_rejected"), "residual_rms_px": d.get("residual_rms_px"),
+            "shift_px": d.get("shift_px"), "recalibrate": bool(d.get("recalibrate")),
+            "warnings": list(d.get("warnings") or [])}
 
 
 def run_pair(task: PairTask) -> PairOutcome:
@@ -123,12 +118,20 @@ def run_pair(task: PairTask) -> PairOutcome:
         later = undistort_image(read_image(task.later_path, grey=True), camera, cache_dir=cache)
         params = DicParams(**task.dic)
         aoi = _mask(task.aoi_mask, task.mask_space, camera, cache)
-        result = match_grid(ref, later, params, mask=aoi)
         motion = None
         if task.stable_mask is not None:
+            from ..stabilise import StabiliseParams, correlate_stabilised, stabilise_pair
+
+            # camera motion on the anchors (coarse estimate first, so a large shake needs no
+            # large search), then every node searched around its predicted position and the
+            # motion removed position by position (paper §2.2; issue 9's models)
+            sp = StabiliseParams.from_site(task.stabilise)
             stable = _mask(task.stable_mask, task.mask_space, camera, cache)
-            anchors = match_grid(ref, later, params, mask=stable)
-            result, motion = _stabilise(result, anchors, camera, task)
+            cm = stabilise_pair(ref, later, camera, stable, sp, dic_params=params)
+            result = correlate_stabilised(ref, later, cm, params, mask=aoi)
+            motion = _motion_record(cm)
+        else:
+            result = match_grid(ref, later, params, mask=aoi)
         depth = _depth_map(task.depth_dir)
         nodes = project_nodes(result, depth, theta_max_deg=task.theta_max_deg)
     except DiphormError as exc:
@@ -141,7 +144,8 @@ def run_pair(task: PairTask) -> PairOutcome:
         sigma_mm=nodes.sigma_mm, motion=motion, seconds=time.perf_counter() - t0)
     if motion is not None and motion["recalibrate"]:
         out.status = "rejected"
-        out.reason = (f"the camera moved {motion['shift_px']:.1f} px between "
-                      f"{Path(task.ref_path).name} and {Path(task.later_path).name}, more than "
-                      f"stabilise.max_shift_px = {task.max_shift_px:g}: recalibrate the camera")
+        why = "; ".join(motion["warnings"]) or (
+            f"the camera moved {motion['shift_px']:.1f} px, more than stabilise.max_shift_px")
+        out.reason = (f"{Path(task.ref_path).name} → {Path(task.later_path).name}: {why} "
+                      "(recalibrate the camera)")
     return out

@@ -334,3 +334,18 @@ def epoch_at(store, camera: str, time_utc: str) -> str | None:
     r = store.query("SELECT epoch FROM series WHERE camera = ? AND time_utc = ? AND restart = 1 "
                     "LIMIT 1", (camera, time_utc))
     return r[0][0] if r else None
+
+
+def pair_motions(store, camera: str) -> list:
+    """The camera motion of a camera's done pairs: dicts ``ref_image, later_image,
+    later_time_utc, model, params`` (params parsed from JSON)."""
+    rows = store.query(
+        "SELECT p.ref_image, p.later_image, p.later_time_utc, m.model, m.params, m.shift_px "
+        "FROM camera_motion m JOIN pairs p ON p.id = m.pair_id WHERE p.camera = ? AND "
+        "p.status != 'failed' ORDER BY p.later_time_utc", (camera,))
+    out = []
+    for r in rows:
+        d = dict(r)
+        d["params"] = _json.loads(d["params"]) if d["params"] else {}
+        out.append(d)
+    return out
