@@ -137,18 +137,47 @@ def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
     assert not list(site_copy.rglob("*.tmp*"))
 
 
+def _knock(photo, dx_px: float):
+    """The camera knocked sideways: the photo shifted by ``dx_px``, its EXIF kept."""
+    import cv2
+    import numpy as np
+    import piexif
+
+    img = cv2.imread(str(photo))
+    M = np.float32([[1, 0, dx_px], [0, 1, 0]])
+    moved = cv2.warpAffine(img, M, (img.shape[1], img.shape[0]), borderMode=cv2.BORDER_REFLECT)
+    ok, buf = cv2.imencode(".jpg", moved, [cv2.IMWRITE_JPEG_QUALITY, 92])
+    assert ok
+    exif = piexif.dump(piexif.load(str(photo)))
+    tmp = photo.with_suffix(".tmp")
+    piexif.insert(exif, buf.tobytes(), str(tmp))
+    tmp.replace(photo)
+
+
 def test_bad_input_is_recorded_and_the_run_goes_on(site_copy, capsys):
     """A corrupt photo, a camera knocked out of place, a missing surface file: each shows in
     the summary with its reason; the other days are processed."""
     incoming = site_copy / "incoming" / "cam1"
     photos = sorted(incoming.glob("*.jpg"))
     photos[1].write_bytes(photos[1].read_bytes()[: 2000])          # truncated JPEG
+    for p in photos[6:8]:                      # both photos of a day: whichever is selected
+        _knock(p, 24.0)                        # 24 px > stabilise.max_shift_px = 10
     (site_copy / "surfaces" / "scan_e1.laz").rename(site_copy / "scan_e1.moved")
-    _run_cli(site_copy)
+    _run_cli(site_copy, "--pairing", "consecutive")
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     text = json.dumps(s)
-    assert "scan_e1" in text or "e1" in text
-    assert s["pairs"] >= 1
+    # the missing scan: its epoch's pairs are not computed, said with the file's name
+    assert any(f.get("epoch") == "e1" and "scan_e1" in f["reason"] for f in s["failed"]), text
+    # the knocked camera: its pairs are rejected with "recalibrate", the others computed
+    day = photos[6].name[:13]                  # CAM1_YYYYMMDD
+    assert any("recalibrate" in g["reason"] and day in g["reason"] for g in s["gaps"]), text
+    assert s["pairs"] >= 2
+    # the corrupt photo never reached the pairs: quarantined at ingestion, with its reason
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    status, reason = con.execute("SELECT status, reason FROM images WHERE name = ?",
+                                 (photos[1].name,)).fetchone()
+    con.close()
+    assert status == "quarantined" and reason
 
 
 def _add_second_camera(site_dir):
