@@ -1,0 +1,134 @@
+"""Benchmark: one daily increment of one 18-megapixel camera, end to end, as a whole process.
+
+The sample site's photos are scaled to 5184 × 3456 px (an 18 MP APS-C camera: the camera's K
+is scaled with them, its distortion kept; masks scaled by nearest neighbour; EXIF kept), so the
+scene, the weather and the geometry are the site's own. The site's first days are run once
+(building the depth maps and the store), then the next day's photos arrive and
+``diphorm run`` is timed as the cron job runs it — without the download (a folder source): the
+ingestion and rating of the day's photos, the selection, the day's pairs (correlation at 18 MP,
+stabilisation, projection), the series update, and, separately, the products.
+
+Usage: python benchmarks/bench_daily_18mp.py [--site sample_project/site] [--work DIR]
+       [--days 3] [--pairing network] [--workers 2]
+Prints a table; writes benchmarks/results/bench_daily_18mp.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+W, H = 5184, 3456
+
+
+def _scale_site(src: Path, dst: Path, days: int) -> list:
+    """Copy the site with its photos of the first ``days`` + 1 days scaled to 18 MP; returns
+    the photos of the last day (held back in ``dst/held``)."""
+    import cv2
+    import numpy as np
+    import piexif
+
+    if dst.exists():
+        shutil.rmtree(dst)
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns(
+        "diphorm.gpkg*", "cache", "logs", "images", "products", "incoming", "truth"))
+    cam_files = sorted((dst / "cameras").glob("*.json"))
+    for cf in cam_files:
+        d = json.loads(cf.read_text())
+        sx, sy = W / d["width"], H / d["height"]
+        K = np.array(d["K"], float)
+        K[0] *= sx
+        K[1] *= sy
+        # pixel centres: x' + 0.5 = sx (x + 0.5)
+        K[0, 2] = sx * (K[0, 2] + 0.5) - 0.5
+        K[1, 2] = sy * (K[1, 2] + 0.5) - 0.5
+        d.update(K=K.tolist(), width=W, height=H)
+        cf.write_text(json.dumps(d, indent=2))
+    for m in (dst / "masks").glob("*.png"):
+        img = cv2.imread(str(m), cv2.IMREAD_UNCHANGED)
+        cv2.imwrite(str(m), cv2.resize(img, (W, H), interpolation=cv2.INTER_NEAREST))
+    photos = sorted((src / "incoming").rglob("*.jpg"))
+    day_names = sorted({p.name.split("_")[1] for p in photos})[: days + 1]
+    held = []
+    for p in photos:
+        day = p.name.split("_")[1]
+        if day not in day_names:
+            continue
+        out_dir = dst / ("held" if day == day_names[-1] else "incoming") / p.parent.name
+        out_dir.mkdir(parents=True, exist_ok=True)
+        img = cv2.imread(str(p))
+        big = cv2.resize(img, (W, H), interpolation=cv2.INTER_CUBIC)
+        ok, buf = cv2.imencode(".jpg", big, [cv2.IMWRITE_JPEG_QUALITY, 92])
+        exif = piexif.load(str(p))
+        exif["Exif"][piexif.ExifIFD.PixelXDimension] = W
+        exif["Exif"][piexif.ExifIFD.PixelYDimension] = H
+        piexif.insert(piexif.dump(exif), buf.tobytes(), str(out_dir / p.name))
+        if day == day_names[-1]:
+            held.append(out_dir / p.name)
+    return held
+
+
+def _run(site: Path, *extra) -> tuple[float, dict, float]:
+    cmd = [sys.executable, "-m", "diphorm.core.cli", "run", str(site), "--json", "--quiet",
+           *extra]
+    t0 = time.perf_counter()
+    c0 = os.times()
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    c1 = os.times()
+    wall = time.perf_counter() - t0
+    if out.returncode != 0:
+        sys.stderr.write(out.stderr)
+        raise SystemExit("bench_daily_18mp: diphorm run failed")
+    cpu = (c1.children_user - c0.children_user) + (c1.children_system - c0.children_system)
+    return wall, json.loads(out.stdout.strip().splitlines()[-1]), cpu
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--site", type=Path, default=HERE.parent / "sample_project" / "site")
+    ap.add_argument("--work", type=Path, default=Path("/tmp/diphorm_bench_18mp"))
+    ap.add_argument("--days", type=int, default=3, help="days run before the timed one")
+    ap.add_argument("--pairing", default="network")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    if not (args.site / "site.toml").is_file():
+        raise SystemExit(f"no site at {args.site}: run scripts/demo (or diphorm sample) first")
+    print(f"scaling {args.site} to {W} x {H} px into {args.work} …", flush=True)
+    t0 = time.perf_counter()
+    held = _scale_site(args.site, args.work, args.days)
+    print(f"  {time.perf_counter() - t0:.0f} s; {len(held)} photos held back for the timed day")
+    common = ["--pairing", args.pairing, "--workers", str(args.workers)]
+    wall0, s0, _ = _run(args.work, *common)
+    print(f"first {args.days} days (depth maps, {s0['pairs']} pairs): {wall0:.1f} s")
+    for p in held:
+        dst = args.work / "incoming" / p.parent.name / p.name
+        shutil.move(str(p), dst)
+    wall, s, cpu = _run(args.work, *common, "--no-products")
+    print(f"daily increment without products: {wall:.1f} s wall, {cpu:.1f} CPU-s, "
+          f"{s['pairs']} pair(s)")
+    # the products of the whole record, as the run writes them after the series
+    t1 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "diphorm.core.cli", "export", str(args.work),
+                          "--json", "--quiet"], capture_output=True, text=True)
+    wall_p = time.perf_counter() - t1
+    if out.returncode != 0:
+        sys.stderr.write(out.stderr)
+    result = {"image": f"{W} x {H}", "days_before": args.days, "pairing": args.pairing,
+              "workers": args.workers, "increment_wall_s": round(wall, 2),
+              "increment_cpu_s": round(cpu, 2), "increment_pairs": s["pairs"],
+              "products_wall_s": round(wall_p, 2), "load_avg_1min": os.getloadavg()[0]}
+    print(f"products (diphorm export): {wall_p:.1f} s")
+    (HERE / "results").mkdir(exist_ok=True)
+    (HERE / "results" / "bench_daily_18mp.json").write_text(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
