@@ -353,6 +353,9 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
                     log.warning("pair %s → %s %s: %s", t.ref_image, t.later_image, out.status,
                                 out.reason)
                 else:
+                    if out.reason:
+                        report.warnings.append({"camera": cam_id, "warning": (
+                            f"{t.ref_image} → {t.later_image}: {out.reason}")})
                     log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image,
                              t.later_image, out.summary()["ok"], out.summary()["nodes"],
                              out.seconds)

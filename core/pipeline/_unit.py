@@ -142,10 +142,14 @@ def run_pair(task: PairTask) -> PairOutcome:
         node_status=np.asarray(nodes.status).astype(str),
         d_mm=np.column_stack([nodes.de_mm, nodes.dn_mm, nodes.dz_mm]),
         sigma_mm=nodes.sigma_mm, motion=motion, seconds=time.perf_counter() - t0)
-    if motion is not None and motion["recalibrate"]:
+    limit = float(task.stabilise.get("max_shift_px", 10.0))
+    if motion is not None and (motion["shift_px"] or 0.0) > limit:
+        # beyond the limit the pose of the calibration no longer holds: the pair is not used
         out.status = "rejected"
-        why = "; ".join(motion["warnings"]) or (
-            f"the camera moved {motion['shift_px']:.1f} px, more than stabilise.max_shift_px")
-        out.reason = (f"{Path(task.ref_path).name} → {Path(task.later_path).name}: {why} "
-                      "(recalibrate the camera)")
+        out.reason = (f"{Path(task.ref_path).name} → {Path(task.later_path).name}: the camera "
+                      f"moved {motion['shift_px']:.1f} px, more than stabilise.max_shift_px = "
+                      f"{limit:g}: recalibrate the camera")
+    elif motion is not None and motion["warnings"]:
+        # the anchors' residual says something moved: the pair is kept, the warning shown
+        out.reason = "; ".join(motion["warnings"])
     return out
