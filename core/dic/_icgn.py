@@ -152,9 +152,22 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
     with np.errstate(divide="ignore", invalid="ignore"):
         ixx, ixy, iyy = hyy / det, -hxy / det, hxx / det
     solvable = np.isfinite(ixx) & (det > 0) & (df > 0)
+    # Unrelated or flat deformed patches give 0/0 and inf along the way (Δg = 0, a diverging
+    # update): those nodes leave the iteration as not converged (status low_ncc or edge), so
+    # the floating-point flags they raise are not errors.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, top,
+                                    left, patch, u0, v0, order, max_iter, tol_px, max_step_px,
+                                    pad, values)
 
-    u = np.asarray(u0, dtype=np.float64).copy()
-    v = np.asarray(v0, dtype=np.float64).copy()
+
+def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, top, left,
+                         patch, u0, v0, order, max_iter, tol_px, max_step_px, pad, values):
+    n = top.size
+    npx = patch * patch
+    u0 = np.asarray(u0, dtype=np.float64)
+    v0 = np.asarray(v0, dtype=np.float64)
+    u, v = u0.copy(), v0.copy()
     ncc = np.full(n, np.nan)
     converged = np.zeros(n, bool)
     last = np.full(n, np.inf)
@@ -175,13 +188,12 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
         sgg = _dots(g, g)
         gbar = sums[:, 0] / npx
         dg = np.sqrt(np.maximum(sgg - npx * gbar * gbar, 0.0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            gain = df[active] / dg
-            # Σ J r with r = gain (g − ḡ) − (f − f̄)
-            bx = gain * (sums[:, 2] - gbar * sj[active, 0]) - sjf[active, 0]
-            by = gain * (sums[:, 3] - gbar * sj[active, 1]) - sjf[active, 1]
-            # ZNCC at the current p (before the update; at convergence |Δp| < tol).
-            ncc[active] = sums[:, 1] / (df[active] * dg)
+        gain = df[active] / dg
+        # Σ J r with r = gain (g − ḡ) − (f − f̄)
+        bx = gain * (sums[:, 2] - gbar * sj[active, 0]) - sjf[active, 0]
+        by = gain * (sums[:, 3] - gbar * sj[active, 1]) - sjf[active, 1]
+        # ZNCC at the current p (before the update; at convergence |Δp| < tol).
+        ncc[active] = sums[:, 1] / (df[active] * dg)
         dpx = ixx[active] * bx + ixy[active] * by
         dpy = ixy[active] * bx + iyy[active] * by
         u[active] -= dpx
@@ -190,10 +202,11 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
         # IC-GN converges linearly here, with a small ratio (≈ 0.03 on natural texture): from
         # two steps, the error left after this one is ≈ ρ/(1 − ρ)·step along it. When that is
         # below tol_px, stop and add it (Aitken), saving the confirming iteration.
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rho = step / last[active]
-        fast = np.isfinite(last[active]) & (rho < 0.25) & (rho * step / (1.0 - rho) < tol_px)
-        extra = np.where(fast, rho / (1.0 - rho), 0.0)
+        rho = step / last[active]
+        fast = np.isfinite(last[active]) & (rho < 0.25)
+        extra = np.where(fast, rho / np.where(fast, 1.0 - rho, 1.0), 0.0)
+        fast &= extra * step < tol_px
+        extra = np.where(fast, extra, 0.0)
         u[active] -= dpx * extra
         v[active] -= dpy * extra
         last[active] = step
@@ -204,9 +217,8 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
         active = active[~done & ~bad]
     # Nodes still iterating at max_iter with a tiny last step converge slowly: keep them.
     converged[active[last[active] < 100 * tol_px]] = True
-    ok = converged & solvable
+    ok = converged & solvable & np.isfinite(ncc)
     # Σ r² = 2 Δf² (1 − ZNCC): residual variance s² per pixel, Cov(p) = s² H⁻¹.
     s2 = 2.0 * df * df * (1.0 - ncc) / (npx - 2)
-    with np.errstate(invalid="ignore"):
-        sigma = np.sqrt(np.maximum(s2, 0.0) * (ixx + iyy) / 2.0)
+    sigma = np.sqrt(np.maximum(s2, 0.0) * (ixx + iyy) / 2.0)
     return u, v, ncc, sigma, ok

@@ -131,8 +131,11 @@ class DepthMap:
         K = self.camera.K
         fx, fy, cx, cy, s = K[0, 0], K[1, 1], K[0, 2], K[1, 2], K[0, 1]
         y = np.asarray(y, dtype=np.float64)
-        yn = (y - cy) / fy
-        xn = (np.asarray(x, dtype=np.float64) - cx - s * yn) / fx
+        # Unmeasured nodes arrive as non-finite pixels (0 · inf for a zero skew): their rays are
+        # NaN and the caller gives them a status; that is not a numerical error.
+        with np.errstate(invalid="ignore"):
+            yn = (y - cy) / fy
+            xn = (np.asarray(x, dtype=np.float64) - cx - s * yn) / fx
         return np.stack([xn, yn, np.ones_like(xn)], axis=-1)
 
     def xyz_at_depth(self, x, y, depth) -> np.ndarray:
