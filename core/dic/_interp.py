@@ -36,13 +36,17 @@ def bspline(x: np.ndarray, order: int, deriv: int = 0) -> np.ndarray:
 
 @cache
 def _prefilter_kernel(order: int) -> np.ndarray:
-    from scipy.ndimage import spline_filter1d
-
+    # The inverse of the sampled B-spline (1/B(z), B the B-spline at the integers) is a
+    # symmetric filter decaying like |pole|^|k|: invert B's transfer function on a periodic grid
+    # much longer than the kernel (the wrap-around error is |pole|^(n/2) ~ 1e-30) and keep the
+    # centre. Pure numpy: no scipy import on the correlation path.
     half = _PREFILTER_HALF[order]
-    impulse = np.zeros(8 * half + 1)
-    impulse[4 * half] = 1.0
-    response = spline_filter1d(impulse, order=order, mode="mirror")
-    kernel = response[3 * half: 5 * half + 1]
+    n = 256
+    taps = bspline(np.arange(-(order // 2), order // 2 + 1, dtype=np.float64), order)
+    b = np.zeros(n)
+    b[np.arange(-(order // 2), order // 2 + 1) % n] = taps
+    inv = np.fft.irfft(1.0 / np.fft.rfft(b), n)
+    kernel = inv[np.arange(-half, half + 1) % n]
     return (kernel / kernel.sum()).astype(np.float32)
 
 

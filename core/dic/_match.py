@@ -1,6 +1,6 @@
 """Eulerian-grid correlation of two images (paper §2.2, §3.3): search, refinement, statuses.
 
-Work runs on a pool of ``DicParams.n_workers`` threads (numpy, BLAS, scipy.fft and OpenCV
+Work runs on a pool of ``DicParams.n_workers`` threads (numpy, BLAS and OpenCV
 release the GIL): first the image-wide filters in horizontal strips, then the nodes in blocks of
 ``DicParams.block`` — the seeds (every ``seed_step``-th node along x and y), then the nodes
 between them, started from the seeds and searched only when IC-GN does not confirm that start.
@@ -17,7 +17,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import CancelledError, InputError
-from ..io.images import read_image, to_grey
+from ..io.images import read_grey, read_image, to_grey
 from ._icgn import icgn_translation
 from ._interp import gauss_kernel, mirror_pad, prefilter_kernel, sep_filter
 from ._params import DicParams
@@ -63,11 +63,15 @@ def _grey(image, name: str) -> tuple[np.ndarray, float, float]:
         raise InputError(f"{name} image has dtype {a.dtype}; expected uint8, uint16 or float")
     scale = 257.0 if a.dtype == np.uint16 else 1.0
     g = to_grey(a)
+    return g, scale, _mean(g, name)
+
+
+def _mean(g: np.ndarray, name: str) -> float:
     # The float64 sum is finite exactly when every pixel is (no overflow from float32 values).
     mean = float(g.mean(dtype=np.float64)) if g.size else 0.0
     if not np.isfinite(mean):
         raise InputError(f"{name} image contains NaN or infinite values")
-    return g, scale, mean
+    return mean
 
 
 def _initial_array(initial: Initial, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -406,12 +410,18 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
         If ``is_cancelled()`` returned True.
     """
     t0 = time.perf_counter()
+    ref, scale, ref_mean = _grey(reference, "reference")
+    dfm, _, dfm_mean = _grey(deformed, "deformed")
+    return _match_grey(ref, dfm, scale, (ref_mean, dfm_mean), params, mask, initial, progress,
+                       is_cancelled, t0)
+
+
+def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0):
+    """:func:`match_grid` on float32 grey images (``scale``: 257 for 16-bit sources)."""
     if params is None:
         params = DicParams()
     if not isinstance(params, DicParams):
         raise TypeError(f"params must be a DicParams, got {type(params).__name__}")
-    ref, scale, ref_mean = _grey(reference, "reference")
-    dfm, _, dfm_mean = _grey(deformed, "deformed")
     if ref.shape != dfm.shape:
         raise InputError(f"reference and deformed images differ in size: {ref.shape[1]}×"
                          f"{ref.shape[0]} px vs {dfm.shape[1]}×{dfm.shape[0]} px (W×H)")
@@ -476,7 +486,7 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
                 raise
 
         with ThreadPoolExecutor(max_workers=params.n_workers) as pool:
-            img = _Images(ref, dfm, params, pool, (ref_mean, dfm_mean))
+            img = _Images(ref, dfm, params, pool, means)
             report(5)
             step = params.seed_step
             if params.refine == "icgn" and img.coarse and step > 1:
@@ -513,17 +523,29 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
         Unreadable files, images of different sizes, a mask of the wrong size (the message
         names the file), and every error of :func:`match_grid`.
     """
-    ref = read_image(ref_path, grey=False)
-    dfm = read_image(def_path, grey=False)
-    if ref.shape[:2] != dfm.shape[:2]:
+    t0 = time.perf_counter()
+    # Both photos (and the mask) are decoded at once, each straight to float32 grey in its
+    # own thread (OpenCV's decoders release the GIL).
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        fut_ref = pool.submit(_load, ref_path, "reference")
+        fut_dfm = pool.submit(_load, def_path, "deformed")
+        fut_mask = pool.submit(read_image, mask_path, grey=False) if mask_path else None
+        ref, scale, ref_mean = fut_ref.result()
+        dfm, _, dfm_mean = fut_dfm.result()
+        m = fut_mask.result() if fut_mask is not None else None
+    if ref.shape != dfm.shape:
         raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} px, "
                          f"{def_path} is {dfm.shape[1]}×{dfm.shape[0]} px")
     mask = None
-    if mask_path is not None:
-        m = read_image(mask_path, grey=True)
-        if m.shape != ref.shape[:2]:
+    if m is not None:
+        if m.shape[:2] != ref.shape:
             raise InputError(f"mask {mask_path} is {m.shape[1]}×{m.shape[0]} px but the images are "
                              f"{ref.shape[1]}×{ref.shape[0]} px; draw the mask on the reference")
-        mask = m > 0
-    return match_grid(ref, dfm, params, mask=mask, initial=initial, progress=progress,
-                      is_cancelled=is_cancelled)
+        mask = m > 0 if m.ndim == 2 else (m > 0).any(axis=2)
+    return _match_grey(ref, dfm, scale, (ref_mean, dfm_mean), params, mask, initial, progress,
+                       is_cancelled, t0)
+
+
+def _load(path, name: str):
+    grey, scale = read_grey(path)
+    return grey, scale, _mean(grey, name)

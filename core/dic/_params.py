@@ -46,7 +46,7 @@ class DicParams:
     margin : int
         Pixels left free at every image border before the first patch, px. Default 0.
     workers : int or None
-        Threads used (numpy, scipy.fft and OpenCV release the GIL). ``None``: all cores.
+        Threads used (numpy and OpenCV release the GIL). ``None``: all cores.
     smooth_sigma : float
         Standard deviation (px) of a Gaussian low-pass applied to both images before matching;
         it removes the near-Nyquist content that interpolation cannot shift exactly, which cuts

@@ -1,9 +1,10 @@
 """Integer-pixel search: zero-normalised cross-correlation of a batch of patches, by FFT.
 
 For each node the zero-mean reference patch ``t`` (P×P) is correlated with a square window of
-the deformed image, (P + 2R)² px, by a real FFT of the window size (``scipy.fft``, all nodes of
-a batch in one call); the window sums that normalise the correlation come from cumulative sums
-in float64. Shifts whose patch would leave the deformed image are invalid (NCC = −inf).
+the deformed image, (P + 2R)² px, by a real FFT of the window size (``numpy.fft``, all nodes of
+a batch in one call; no scipy import on this path); the window sums that normalise the
+correlation come from cumulative sums in float64. Shifts whose patch would leave the deformed
+image are invalid (NCC = −inf).
 """
 
 from __future__ import annotations
@@ -12,6 +13,22 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 __all__ = ["parabola_offset", "zncc_search"]
+
+
+def _fast_len(n: int) -> int:
+    """Smallest 2^a 3^b 5^c ≥ n (a size the FFT handles fast)."""
+    best = 1 << max(int(n) - 1, 0).bit_length()
+    p5 = 1
+    while p5 < best:
+        p35 = p5
+        while p35 < best:
+            m = p35
+            while m < n:
+                m *= 2
+            best = min(best, m)
+            p35 *= 3
+        p5 *= 5
+    return best
 
 
 def _window_sums(win: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
@@ -49,7 +66,7 @@ def zncc_search(ref: np.ndarray, dfm: np.ndarray, top: np.ndarray, left: np.ndar
     start_dy, start_dx : ndarray (n,) int
         Centre of the search (integer displacement, rows and columns).
     workers : int
-        Threads of the FFT.
+        Unused (kept for compatibility): the batches themselves run on a thread pool.
 
     Returns
     -------
@@ -64,8 +81,6 @@ def zncc_search(ref: np.ndarray, dfm: np.ndarray, top: np.ndarray, left: np.ndar
         The peak is on a shift where the patch touches the image border while the search
         range went farther: the true match may lie outside the image.
     """
-    import scipy.fft as sfft
-
     h, w = dfm.shape
     n = top.size
     m = patch + 2 * radius
@@ -82,11 +97,10 @@ def zncc_search(ref: np.ndarray, dfm: np.ndarray, top: np.ndarray, left: np.ndar
     win = win - win.mean(axis=(1, 2), keepdims=True)  # better float32 accuracy
     s1, s2 = _window_sums(win, patch)
     var = s2.astype(np.float64) - s1.astype(np.float64) ** 2 / npx
-    shape = (sfft.next_fast_len(max(mh, patch), real=True),
-             sfft.next_fast_len(max(mw, patch), real=True))
-    ft = sfft.rfft2(t, s=shape, workers=workers)
-    fw = sfft.rfft2(win, s=shape, workers=workers)
-    corr = sfft.irfft2(np.conj(ft) * fw, s=shape, workers=workers)[:, :ny, :nx]
+    shape = (_fast_len(max(mh, patch)), _fast_len(max(mw, patch)))
+    ft = np.fft.rfft2(t, s=shape)
+    fw = np.fft.rfft2(win, s=shape)
+    corr = np.fft.irfft2(np.conj(ft) * fw, s=shape)[:, :ny, :nx]
     den = tnorm[:, None, None] * np.sqrt(np.maximum(var, 0.0))
     with np.errstate(invalid="ignore", divide="ignore"):
         ncc = np.where(den > 1e-12 * tnorm[:, None, None] ** 2, corr / den, -np.inf)

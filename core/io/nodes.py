@@ -31,8 +31,8 @@ __all__ = [
 
 #: Columns of a node table, in file order.
 NODE_COLUMNS = ("x", "y", "u", "v", "ncc", "sigma", "status")
-_FORMATS = {"x": "{:.2f}", "y": "{:.2f}", "u": "{:.5f}", "v": "{:.5f}", "ncc": "{:.5f}",
-            "sigma": "{:.5f}"}
+_FORMATS = {"x": "%.2f", "y": "%.2f", "u": "%.5f", "v": "%.5f", "ncc": "%.5f",
+            "sigma": "%.5f"}
 
 
 def _tmp_name(path: Path) -> Path:
@@ -67,20 +67,31 @@ def write_nodes_csv(path, result) -> Path:
     tmp = _tmp_name(path)
     try:
         with open(tmp, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh, lineterminator="\n")
-            w.writerow(NODE_COLUMNS)
-            for i in range(cols["x"].size):
-                row = []
-                for name in NODE_COLUMNS[:-1]:
-                    val = cols[name][i]
-                    row.append(_FORMATS[name].format(val) if np.isfinite(val) else "")
-                row.append(cols["status"][i])
-                w.writerow(row)
+            fh.write(",".join(NODE_COLUMNS) + "\n")
+            fh.write(_csv_body(cols))
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def _csv_body(cols: dict) -> str:
+    """All rows as one string, formatted by a single C-level ``%`` over every field (no Python
+    per row); a non-finite number becomes an empty field."""
+    n = cols["x"].size
+    if n == 0:
+        return ""
+    table = np.empty((n, len(NODE_COLUMNS)), dtype=object)
+    for j, name in enumerate(NODE_COLUMNS):
+        table[:, j] = cols[name]
+    row = ",".join(_FORMATS.get(name, "%s") for name in NODE_COLUMNS) + "\n"
+    text = (row * n) % tuple(table.ravel().tolist())
+    # x and y are always finite (first two fields): every NaN/inf follows a comma. Status names
+    # contain no such words.
+    for token in (",nan", ",-inf", ",inf"):
+        text = text.replace(token, ",")
+    return text
 
 
 def _grid_shape(x: np.ndarray, y: np.ndarray) -> tuple:
@@ -179,14 +190,13 @@ def write_nodes_gpkg(path, result, layer: str = "nodes") -> Path:
     The file is replaced as a whole (temporary name, then rename).
     """
     import geopandas as gpd
-    from shapely.geometry import Point
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = _columns(result)
     mx, my = pixel_to_map(cols["x"], cols["y"])
-    geometry = [Point(a, b) for a, b in zip(mx.tolist(), my.tolist())]
-    frame = gpd.GeoDataFrame({c: cols[c] for c in NODE_COLUMNS}, geometry=geometry, crs=None)
+    frame = gpd.GeoDataFrame({c: cols[c] for c in NODE_COLUMNS},
+                             geometry=gpd.points_from_xy(mx, my), crs=None)
     tmp = _tmp_name(path)
     try:
         if tmp.exists():
