@@ -3,7 +3,7 @@
 A translation warp samples a patch on a regular grid shifted by the same fraction ``(tx, ty)``
 for every pixel, so B-spline interpolation is separable: a (order+1)-tap filter along y, then
 along x, on the window of spline coefficients. The coefficients come from the image by the
-inverse B-spline filter (Unser 1999), applied as a truncated FIR (|z|^J below 2e-6) with
+inverse B-spline filter (Unser 1999), applied as a truncated FIR (|z|^J below 5e-5) with
 OpenCV's separable filter; borders are mirrored (OpenCV ``BORDER_REFLECT_101`` = scipy
 ``mode="mirror"``).
 """
@@ -18,8 +18,9 @@ import numpy as np
 __all__ = ["bspline_weights", "gauss_kernel", "mirror_pad", "prefilter_kernel", "sep_filter",
            "tap_offsets"]
 
-# Prefilter half-lengths: |pole|^J < 2e-6 (cubic pole −0.268, quintic dominant pole −0.431).
-_PREFILTER_HALF = {3: 10, 5: 16}
+# Prefilter half-lengths: |pole|^J < 5e-5 (cubic pole −0.268, quintic dominant pole −0.431): a
+# truncation error far below the 8-bit quantisation, with a quarter fewer taps than 2e-6.
+_PREFILTER_HALF = {3: 8, 5: 12}
 
 
 def bspline(x: np.ndarray, order: int, deriv: int = 0) -> np.ndarray:

@@ -367,8 +367,17 @@ def _predict(idx, rows, cols, step, u, v, status):
     out = np.full((idx.size, 2), np.nan)
     for col, a in enumerate((u, v)):
         vals = np.where(have, a[np.maximum(cand, 0)], np.nan)[some]
-        out[some, col] = np.nanmedian(vals, axis=1)
+        out[some, col] = _nanmedian_rows(vals)
     return out
+
+
+def _nanmedian_rows(vals: np.ndarray) -> np.ndarray:
+    """Median of the finite values of each row (each row has at least one). ``np.nanmedian``
+    would import ``numpy.ma`` for these short rows."""
+    k = np.isfinite(vals).sum(axis=1)
+    srt = np.sort(vals, axis=1)  # NaN last
+    rows = np.arange(vals.shape[0])
+    return 0.5 * (srt[rows, (k - 1) // 2] + srt[rows, k // 2])
 
 
 def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | None = None,
