@@ -17,7 +17,7 @@ NAME = "dic"
 
 
 def register(subparsers, common) -> None:
-    from ..dic import REFINE_METHODS, DicParams
+    from ..dic._params import REFINE_METHODS, SHAPES, DicParams
 
     d = DicParams()
     p = subparsers.add_parser(
@@ -27,8 +27,8 @@ def register(subparsers, common) -> None:
             "(zero-normalised cross-correlation + sub-pixel refinement) and write one row per "
             "node: x, y (px, node centre in the reference), u, v (px, along +x right and +y "
             "down), ncc, sigma (1-sigma error estimate, px) and status (ok, low_ncc, "
-            "percentile, masked, edge, no_texture). Example: diphorm dic ref.jpg later.jpg "
-            "--patch 40 --spacing 40 --search 16 --out nodes.gpkg --plot nodes.png"),
+            "percentile, masked, edge, no_texture, outlier). Example: diphorm dic ref.jpg "
+            "later.jpg --patch 40 --spacing 40 --search 16 --out nodes.gpkg --plot nodes.png"),
     )
     p.add_argument("reference", metavar="REF", help="reference photo (8/16-bit, grey or colour)")
     p.add_argument("deformed", metavar="DEF", help="later photo of the same camera, same size")
@@ -52,6 +52,14 @@ def register(subparsers, common) -> None:
                         f"(default {d.percentile})")
     p.add_argument("--refine", choices=REFINE_METHODS, default=d.refine,
                    help=f"sub-pixel refinement (default {d.refine})")
+    p.add_argument("--shape", choices=SHAPES, default=d.shape,
+                   help="IC-GN shape function: translation, or affine where the displacement "
+                        "changes across a patch (slide rims, scarps); only nodes whose "
+                        f"neighbours show strain are refined that way (default {d.shape})")
+    p.add_argument("--median-threshold", type=float, default=d.median_threshold,
+                   help="normalised median test against the 8 grid neighbours (Westerweel & "
+                        "Scarano 2005): above this a node becomes 'outlier'; 0 = off "
+                        f"(default {d.median_threshold:g})")
     p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--out", required=True, metavar="FILE",
                    help="node table to write: .csv (x,y,u,v,ncc,sigma,status) or .gpkg "
@@ -73,7 +81,8 @@ def run(args):
         raise InputError(f"--plot {args.plot}: use a .png, .jpg, .pdf or .svg file name")
     params = DicParams(patch=args.patch, spacing=args.spacing, search=args.search,
                        ncc_min=args.ncc_min, percentile=args.percentile, refine=args.refine,
-                       workers=args.workers)
+                       workers=args.workers, shape=args.shape,
+                       median_threshold=args.median_threshold)
     result = match_files(args.reference, args.deformed, params, mask_path=args.mask,
                          progress=Progress("dic", quiet=args.quiet or args.json))
     motion = None
@@ -103,6 +112,8 @@ def run(args):
         "out": str(out),
         "counts": s["counts"],
     }
+    if "affine" in result.extra:
+        summary["affine_nodes"] = int(result.extra["affine"].sum())
     if args.plot:
         summary["plot"] = str(args.plot)
     if motion is not None:

@@ -4,7 +4,7 @@ A regular grid of square patches of the reference image is searched in the defor
 zero-normalised cross-correlation (ZNCC), then refined to sub-pixel by inverse-compositional
 Gauss–Newton (no pixel locking) or, for comparison, by a 3-point parabola on the NCC peak.
 Nodes are never removed: each gets a status (``ok``, ``low_ncc``, ``percentile``, ``masked``,
-``edge``, ``no_texture``).
+``edge``, ``no_texture``, ``outlier``).
 
 Pixel convention (DESIGN §3): arrays ``[row, col]``; points ``(x, y) = (col, row)``; centre of the
 top-left pixel at (0, 0); ``u`` along +x (right), ``v`` along +y (down), in px.
@@ -16,17 +16,20 @@ Example
 >>> result.counts(), result.magnitude_grid().shape                             # doctest: +SKIP
 """
 
-from ._match import grid_layout, match_files, match_grid
-from ._params import REFINE_METHODS, DicParams
+from ._match import apply_filters, grid_layout, match_files, match_grid, median_test
+from ._params import REFINE_METHODS, SHAPES, DicParams
 from ._result import STATUSES, DicResult, status_codes
 
 __all__ = [
     "REFINE_METHODS",
+    "SHAPES",
     "STATUSES",
     "DicParams",
     "DicResult",
+    "apply_filters",
     "grid_layout",
     "match_files",
     "match_grid",
+    "median_test",
     "status_codes",
 ]

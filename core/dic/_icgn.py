@@ -28,7 +28,7 @@ from numpy.lib.stride_tricks import as_strided, sliding_window_view
 
 from ._interp import bspline_weights, tap_offsets
 
-__all__ = ["icgn_translation"]
+__all__ = ["icgn_affine", "icgn_translation"]
 
 
 def _patches(img: np.ndarray, top: np.ndarray, left: np.ndarray, size: int) -> np.ndarray:
@@ -222,3 +222,122 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
     s2 = 2.0 * df * df * (1.0 - ncc) / (npx - 2)
     sigma = np.sqrt(np.maximum(s2, 0.0) * (ixx + iyy) / 2.0)
     return u, v, ncc, sigma, ok
+
+
+def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarray,
+                top: np.ndarray, left: np.ndarray, patch: int, p0: np.ndarray, order: int = 5,
+                max_iter: int = 20, tol_px: float = 1e-3, max_step_px: float = 3.0,
+                pad: int = 0):
+    """Refine a batch of nodes by IC-GN with a first-order (affine, 6-parameter) shape function.
+
+    The warp maps a reference patch point at ``(ξ, η)`` from the node centre to
+    ``(ξ + u + u_x ξ + u_y η, η + v + v_x ξ + v_y η)``: the displacement may change linearly
+    across the patch (strain, shear, rotation), which a translation-only patch averages with
+    a bias where the texture is uneven. Same ZNSSD criterion, same inverse composition as
+    :func:`icgn_translation` (the Jacobian of the warp on the reference, ``J = ∇f ∂W/∂p``,
+    and ``H = Σ JᵀJ`` are computed once; ``W ← W ∘ W(Δp)⁻¹`` as 3×3 matrices). The deformed
+    image's B-spline is evaluated at the warped, non-grid points by
+    ``scipy.ndimage.map_coordinates`` (compiled; the same spline as the separable sampler).
+
+    Parameters
+    ----------
+    ref, gx, gy, coef, top, left, patch, order, max_iter, max_step_px, pad
+        As for :func:`icgn_translation`.
+    p0 : ndarray (n, 6)
+        Start ``(u, v, u_x, u_y, v_x, v_y)``: displacement of the node centre (px) and its
+        gradients (px/px).
+    tol_px : float
+        Stop when the update moves no patch point by more than about this (px).
+
+    Returns
+    -------
+    p : ndarray (n, 6) float64
+        ``(u, v, u_x, u_y, v_x, v_y)`` at convergence.
+    ncc, sigma : ndarray (n,) float64
+        ZNCC and the 1σ of (u, v) (RMS of the two) from ``s² H⁻¹`` of the 6×6 Hessian.
+    ok : ndarray (n,) bool
+        Converged inside the image without diverging.
+    """
+    from scipy.ndimage import map_coordinates
+
+    n = top.size
+    npx = patch * patch
+    c = (patch - 1) / 2.0
+    eta, xi = (a.ravel().astype(np.float32) - np.float32(c) for a in np.mgrid[0:patch, 0:patch])
+    f = _patches(ref, top, left, patch).reshape(n, npx)
+    fz = f - f.mean(axis=1, keepdims=True)
+    fx = _patches(gx, top, left, patch).reshape(n, npx)
+    fy = _patches(gy, top, left, patch).reshape(n, npx)
+    jac = np.stack([fx, fy, fx * xi, fx * eta, fy * xi, fy * eta], axis=1)  # (n, 6, P²)
+    hess = np.matmul(jac, jac.transpose(0, 2, 1)).astype(np.float64)
+    sj = jac.sum(axis=2, dtype=np.float64)
+    sjf = np.matmul(jac, fz[:, :, None])[:, :, 0].astype(np.float64)
+    df = np.sqrt(np.maximum(_dots(fz, fz), 0.0))
+    h, w = coef.shape[0] - 2 * pad, coef.shape[1] - 2 * pad
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # pinv never raises on a singular Hessian (flat or one-directional texture); those
+        # nodes are refused by the conditioning test.
+        sv = np.linalg.svd(hess, compute_uv=False)
+        solvable = np.isfinite(sv).all(axis=1) & (sv[:, -1] > 1e-9 * sv[:, 0]) & (df > 0)
+        hinv = np.zeros_like(hess)
+        if solvable.any():
+            hinv[solvable] = np.linalg.inv(hess[solvable])
+        p0 = np.asarray(p0, dtype=np.float64)
+        warp = np.zeros((n, 3, 3))
+        warp[:, 0, 0] = 1.0 + p0[:, 2]
+        warp[:, 0, 1] = p0[:, 3]
+        warp[:, 0, 2] = p0[:, 0]
+        warp[:, 1, 0] = p0[:, 4]
+        warp[:, 1, 1] = 1.0 + p0[:, 5]
+        warp[:, 1, 2] = p0[:, 1]
+        warp[:, 2, 2] = 1.0
+        ncc = np.full(n, np.nan)
+        converged = np.zeros(n, bool)
+        active = np.flatnonzero(solvable)
+        for _ in range(max_iter):
+            if active.size == 0:
+                break
+            wa = warp[active]
+            xs = (left[active] + c)[:, None] + wa[:, 0, 2, None] + wa[:, 0, 0, None] * xi + \
+                wa[:, 0, 1, None] * eta
+            ys = (top[active] + c)[:, None] + wa[:, 1, 2, None] + wa[:, 1, 0, None] * xi + \
+                wa[:, 1, 1, None] * eta
+            ins = ((xs.min(axis=1) >= -0.5) & (xs.max(axis=1) <= w - 0.5)
+                   & (ys.min(axis=1) >= -0.5) & (ys.max(axis=1) <= h - 0.5))
+            g = map_coordinates(coef, [np.clip(ys, -1, h) + pad, np.clip(xs, -1, w) + pad],
+                                order=order, prefilter=False, mode="nearest",
+                                output=np.float32)
+            gbar = g.mean(axis=1, dtype=np.float64)
+            dg = np.sqrt(np.maximum(_dots(g, g) - npx * gbar * gbar, 0.0))
+            gain = df[active] / dg
+            sjg = np.matmul(jac[active], g[:, :, None])[:, :, 0].astype(np.float64)
+            b = gain[:, None] * (sjg - gbar[:, None] * sj[active]) - sjf[active]
+            ncc[active] = _dots(fz[active], g) / (df[active] * dg)
+            dp = np.matmul(hinv[active], b[:, :, None])[:, :, 0]
+            wd = np.zeros((active.size, 3, 3))
+            wd[:, 0, 0] = 1.0 + dp[:, 2]
+            wd[:, 0, 1] = dp[:, 3]
+            wd[:, 0, 2] = dp[:, 0]
+            wd[:, 1, 0] = dp[:, 4]
+            wd[:, 1, 1] = 1.0 + dp[:, 5]
+            wd[:, 1, 2] = dp[:, 1]
+            wd[:, 2, 2] = 1.0
+            fin = np.isfinite(wd).all(axis=(1, 2)) & (np.abs(np.linalg.det(
+                np.where(np.isfinite(wd), wd, 0.0))) > 1e-6)
+            wd[~fin] = np.eye(3)
+            warp[active] = np.matmul(warp[active], np.linalg.inv(wd))
+            # Largest motion of a patch point the update causes (centre shift + gradients ×
+            # half the patch).
+            step = np.hypot(dp[:, 0], dp[:, 1]) + c * np.abs(dp[:, 2:]).max(axis=1)
+            moved = np.hypot(warp[active, 0, 2] - p0[active, 0],
+                             warp[active, 1, 2] - p0[active, 1])
+            done = (step < tol_px) & ins & fin
+            bad = ~ins | ~fin | ~np.isfinite(step) | (moved > max_step_px)
+            converged[active[done & ~bad]] = True
+            active = active[~done & ~bad]
+        ok = converged & solvable & np.isfinite(ncc)
+        s2 = 2.0 * df * df * (1.0 - ncc) / (npx - 6)
+        sigma = np.sqrt(np.maximum(s2, 0.0) * (hinv[:, 0, 0] + hinv[:, 1, 1]) / 2.0)
+    p = np.column_stack([warp[:, 0, 2], warp[:, 1, 2], warp[:, 0, 0] - 1.0, warp[:, 0, 1],
+                         warp[:, 1, 0], warp[:, 1, 1] - 1.0])
+    return p, ncc, sigma, ok

@@ -18,13 +18,13 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import CancelledError, InputError
 from ..io.images import read_grey, read_image, to_grey
-from ._icgn import icgn_translation
+from ._icgn import icgn_affine, icgn_translation
 from ._interp import gauss_kernel, mirror_pad, prefilter_kernel, sep_filter
 from ._params import DicParams
-from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, PERCENTILE, DicResult
+from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, OUTLIER, PERCENTILE, DicResult
 from ._search import parabola_offset, zncc_search
 
-__all__ = ["grid_layout", "match_files", "match_grid"]
+__all__ = ["apply_filters", "grid_layout", "match_files", "match_grid", "median_test"]
 
 Initial = Union[None, np.ndarray, Callable[[np.ndarray, np.ndarray], np.ndarray]]
 
@@ -188,10 +188,7 @@ def _refine(img: _Images, top, left, p: DicParams, u0, v0, iters):
     u, v, ncc, sigma, ok = icgn_translation(
         img.ref_s, img.gx, img.gy, img.coef, top, left, p.patch, u0, v0, order=img.order,
         max_iter=iters, tol_px=p.tol_px, pad=img.pad, values=img.values)
-    # The Gaussian pre-smoothing correlates the residuals over ≈ 4πσ² px, so the patch holds
-    # that many times fewer independent residuals than pixels: inflate the variance by it.
-    sigma = sigma * np.sqrt(max(1.0, 4.0 * np.pi * float(p.smooth_sigma) ** 2))
-    return u, v, ncc, sigma, ok
+    return u, v, ncc, sigma * _sigma_inflation(p), ok
 
 
 def _inside(shape, top, left, patch, u, v):
@@ -455,6 +452,7 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
     ncc = np.full(n, np.nan)
     sigma = np.full(n, np.nan)
     status = np.full(n, OK, dtype=np.int8)
+    affine = np.zeros(n, bool)
 
     todo = np.ones(n, bool)
     if mask is not None:
@@ -509,16 +507,137 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
                             _predict(others, rows, cols, step, u, v, status))
             else:
                 run_all(pool, idx, _match_block)
-    # Percentile filter on the modulus of the ok nodes (paper §3.3).
+            if params.shape == "affine":
+                affine = _affine_pass(img, params, pool, top, left, u, v, ncc, sigma, status,
+                                      rows, cols, is_cancelled)
+    extra = {"affine": affine} if params.shape == "affine" else {}
+    apply_filters(u, v, status, (rows, cols), params)
+    report(100)
+    return DicResult(x=x.astype(np.float64), y=y.astype(np.float64), u=u, v=v, ncc=ncc,
+                     sigma=sigma, status_code=status, shape=(rows, cols), params=params,
+                     seconds=time.perf_counter() - t0, extra=extra)
+
+
+def _neighbour_gradients(u, v, good, rows, cols, spacing) -> np.ndarray:
+    """Displacement gradients ``(u_x, u_y, v_x, v_y)`` (n, 4) from the grid neighbours:
+    central differences of the ``good`` nodes, else one-sided, else 0."""
+    out = np.zeros((u.size, 4))
+    for k, comp in enumerate((u, v)):
+        g = np.where(good, comp, np.nan).reshape(rows, cols)
+        for j, axis in enumerate((1, 0)):
+            pad = [(0, 0), (0, 0)]
+            pad[axis] = (1, 1)
+            e = np.pad(g, pad, constant_values=np.nan)
+            sl = [slice(None), slice(None)]
+            sl[axis] = slice(2, None)
+            nxt = e[tuple(sl)]
+            sl[axis] = slice(None, -2)
+            prv = e[tuple(sl)]
+            est = (nxt - prv) / (2.0 * spacing)
+            for alt in ((nxt - g) / spacing, (g - prv) / spacing):
+                est = np.where(np.isfinite(est), est, alt)
+            out[:, 2 * k + j] = np.where(np.isfinite(est), est, 0.0).ravel()
+    return out
+
+
+def _affine_pass(img: _Images, p: DicParams, pool, top, left, u, v, ncc, sigma, status, rows,
+                 cols, is_cancelled) -> np.ndarray:
+    """Refine with the affine shape function the nodes where the neighbours show strain.
+
+    Fast path: a node keeps its translation result unless its grid neighbours say that its
+    displacement changes by more than ``affine_min_px`` across the patch, or it missed
+    ``ncc_min`` by less than 0.2 (strain decorrelates a translation-only patch). Returns the
+    mask of the nodes whose (u, v, ncc, sigma) now come from the affine refinement.
+    """
+    with np.errstate(invalid="ignore"):
+        grads = _neighbour_gradients(u, v, status == OK, rows, cols, p.spacing)
+        change = np.abs(grads).max(axis=1) * (p.patch - 1)
+        near = (status == LOW_NCC) & (ncc >= p.ncc_min - 0.2)
+    cand = np.flatnonzero(np.isfinite(u) & np.isfinite(v) & (
+        ((status == OK) & (change > p.affine_min_px)) | near))
+    done = np.zeros(u.size, bool)
+
+    def one(b):
+        if is_cancelled is not None and is_cancelled():
+            raise CancelledError("image correlation cancelled")
+        p0 = np.column_stack([u[b], v[b], grads[b]])
+        pa, na, sa, oka = icgn_affine(img.ref_s, img.gx, img.gy, img.coef, top[b], left[b],
+                                      p.patch, p0, order=img.order, max_iter=p.max_iter,
+                                      tol_px=p.tol_px, pad=img.pad)
+        return b, pa, na, sa * _sigma_inflation(p), oka
+
+    futures = [pool.submit(one, cand[i:i + p.block]) for i in range(0, cand.size, p.block)]
+    for fut in futures:
+        b, pa, na, sa, oka = fut.result()
+        with np.errstate(invalid="ignore"):
+            take = (oka & _inside(img.dfm.shape, top[b], left[b], p.patch, pa[:, 0], pa[:, 1])
+                    & (np.hypot(pa[:, 0] - u[b], pa[:, 1] - v[b]) <= 1.0)
+                    & (na >= np.nan_to_num(ncc[b], nan=-2.0) - 2e-3))
+        k = b[take]
+        u[k], v[k], ncc[k], sigma[k] = pa[take, 0], pa[take, 1], na[take], sa[take]
+        status[k[(status[k] == LOW_NCC) & (ncc[k] >= p.ncc_min)]] = OK
+        done[k] = True
+    return done
+
+
+def apply_filters(u, v, status, shape, params: DicParams) -> None:
+    """Post-filters of the ok nodes, in place: the normalised median test (status
+    ``outlier``), then the paper's percentile filter on the modulus (status ``percentile``)."""
     ok = status == OK
+    if params.median_threshold > 0 and ok.sum() > 1:
+        status[median_test(u, v, ok, shape, params.median_threshold,
+                           params.median_eps_px)] = OUTLIER
+        ok = status == OK
+    # Percentile filter on the modulus of the ok nodes (paper §3.3).
     if params.percentile < 100.0 and ok.sum() > 1:
         mod = np.hypot(u, v)
         limit = np.percentile(mod[ok], params.percentile)
         status[ok & (mod > limit)] = PERCENTILE
-    report(100)
-    return DicResult(x=x.astype(np.float64), y=y.astype(np.float64), u=u, v=v, ncc=ncc,
-                     sigma=sigma, status_code=status, shape=(rows, cols), params=params,
-                     seconds=time.perf_counter() - t0)
+
+
+def median_test(u, v, good, shape, threshold: float = 2.0, eps_px: float = 0.1,
+                min_neighbours: int = 3) -> np.ndarray:
+    """Normalised median test (Westerweel & Scarano 2005) on a grid of vectors.
+
+    For each ``good`` node, the median ``U_m`` of its ``good`` neighbours among the 8 around
+    it and the median ``r_m`` of their residuals ``|U_i − U_m|`` give, per component, the
+    normalised residual ``|U_0 − U_m| / (r_m + ε)``; the node fails when the norm of the two
+    components' residuals exceeds ``threshold``. ``ε`` (px) is the fluctuation accepted as
+    noise where the neighbours agree exactly. Nodes with fewer than ``min_neighbours`` good
+    neighbours are not tested.
+
+    Returns the boolean mask (N,) of the failing nodes.
+    """
+    rows, cols = shape
+    n = rows * cols
+    offsets = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
+    with np.errstate(invalid="ignore"):
+        res2 = np.zeros((rows, cols))
+        count = None
+        for comp in (u, v):
+            g = np.where(good, comp, np.nan).reshape(rows, cols)
+            e = np.pad(g, 1, constant_values=np.nan)
+            nb = np.stack([e[1 + dy:1 + dy + rows, 1 + dx:1 + dx + cols]
+                           for dy, dx in offsets], axis=-1)
+            finite = np.isfinite(nb)
+            count = finite.sum(axis=-1)
+            testable = count >= min_neighbours
+            um = np.full((rows, cols), np.nan)
+            rm = np.full((rows, cols), np.nan)
+            if testable.any():
+                vals = nb[testable]
+                med = _nanmedian_rows(vals)
+                um[testable] = med
+                rm[testable] = _nanmedian_rows(np.abs(vals - med[:, None]))
+            res2 += ((g - um) / (rm + eps_px)) ** 2
+        fail = np.sqrt(res2) > threshold
+    return (fail & np.isfinite(res2)).reshape(n) & np.asarray(good, bool).reshape(n)
+
+
+def _sigma_inflation(p: DicParams) -> float:
+    # The Gaussian pre-smoothing correlates the residuals over ≈ 4πσ² px, so the patch holds
+    # that many times fewer independent residuals than pixels: inflate the variance by it.
+    return float(np.sqrt(max(1.0, 4.0 * np.pi * float(p.smooth_sigma) ** 2)))
 
 
 def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=None,

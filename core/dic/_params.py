@@ -7,11 +7,15 @@ from dataclasses import asdict, dataclass
 
 from ..errors import ConfigError
 
-__all__ = ["REFINE_METHODS", "DicParams"]
+__all__ = ["REFINE_METHODS", "SHAPES", "DicParams"]
 
 #: Sub-pixel refinements: inverse-compositional Gauss–Newton (no pixel locking) or the
 #: 3-point parabola on the NCC peak (cheap, biased towards integer pixels; kept for comparison).
 REFINE_METHODS = ("icgn", "parabola")
+
+#: IC-GN shape functions: rigid translation of the patch, or first order (affine: the
+#: displacement may change linearly across the patch).
+SHAPES = ("translation", "affine")
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,26 @@ class DicParams:
     block : int
         Nodes per unit of work handed to a thread (memory ≈ block × (patch + 2 search)² × 24
         bytes). Default 128 (fits the 512 kB L2 cache of a core).
+    shape : {"translation", "affine"}
+        IC-GN shape function. ``"translation"``: the patch moves rigidly. ``"affine"``: the
+        displacement may also change linearly across the patch (6 parameters: u, v and their
+        x and y derivatives) — for the rim of a slide or a scarp, where the velocity changes
+        within one patch and a rigid patch is biased. Only the nodes where it matters are
+        refined this way (see ``affine_min_px``); σ comes from the 6×6 Hessian. Needs
+        ``refine="icgn"``. Default ``"translation"``.
+    affine_min_px : float
+        With ``shape="affine"``: a node is refined with the affine shape when the
+        displacement of its grid neighbours changes by more than this across the patch
+        (largest gradient × (patch − 1), px), or when it missed ``ncc_min`` by less than 0.2;
+        every other node keeps the translation result (the fast path). Default 0.05.
+    median_threshold : float
+        Normalised median test (Westerweel & Scarano 2005): an ok node whose displacement
+        differs from the median of its 8 grid neighbours by more than this many times their
+        median spread (+ ``median_eps_px``) gets the status ``outlier``. 0 turns it off.
+        Default 0 (see docs/dic.md for the measurement behind the defaults).
+    median_eps_px : float
+        The ε of the median test, px: the spread accepted as noise when the neighbours agree
+        exactly. Default 0.1.
     """
 
     patch: int = 40
@@ -96,6 +120,10 @@ class DicParams:
     max_iter: int = 20
     tol_px: float = 1e-3
     block: int = 128
+    shape: str = "translation"
+    affine_min_px: float = 0.05
+    median_threshold: float = 0.0
+    median_eps_px: float = 0.1
 
     def __post_init__(self):
         def bad(name, why):
@@ -127,6 +155,16 @@ class DicParams:
             bad("coarse_levels", "must be 0 or 1")
         if not float(self.tol_px) > 0:
             bad("tol_px", "must be > 0")
+        if self.shape not in SHAPES:
+            bad("shape", f"must be one of {', '.join(SHAPES)}")
+        if self.shape == "affine" and self.refine != "icgn":
+            bad("shape", "the affine shape function needs refine='icgn'")
+        if not float(self.affine_min_px) >= 0:
+            bad("affine_min_px", "must be ≥ 0")
+        if not float(self.median_threshold) >= 0:
+            bad("median_threshold", "must be ≥ 0 (0 = no median test)")
+        if not float(self.median_eps_px) > 0:
+            bad("median_eps_px", "must be > 0")
 
     @property
     def n_workers(self) -> int:

@@ -19,9 +19,11 @@ __all__ = ["STATUSES", "DicResult", "status_codes"]
 #: * ``masked`` — the node centre is outside the mask (u, v, ncc, sigma NaN);
 #: * ``edge`` — the matched patch leaves the deformed image (by more than half a pixel), or a
 #:   poor match whose search range was cut by the image border (NaN);
-#: * ``no_texture`` — the reference patch's standard deviation is below ``texture_min`` (NaN).
-STATUSES = ("ok", "low_ncc", "percentile", "masked", "edge", "no_texture")
-OK, LOW_NCC, PERCENTILE, MASKED, EDGE, NO_TEXTURE = range(len(STATUSES))
+#: * ``no_texture`` — the reference patch's standard deviation is below ``texture_min`` (NaN);
+#: * ``outlier`` — ok but it fails the normalised median test against its grid neighbours
+#:   (Westerweel & Scarano 2005; ``DicParams.median_threshold``), u, v kept.
+STATUSES = ("ok", "low_ncc", "percentile", "masked", "edge", "no_texture", "outlier")
+OK, LOW_NCC, PERCENTILE, MASKED, EDGE, NO_TEXTURE, OUTLIER = range(len(STATUSES))
 
 
 def status_codes(names) -> np.ndarray:

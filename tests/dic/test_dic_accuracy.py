@@ -12,6 +12,10 @@ import pytest
 from diphorm.core.dic import DicParams, match_files, match_grid
 from diphorm.core.dic._synthetic import fourier_shift, fractal_texture
 
+#: The shape functions under test: translation, and the affine one forced on every node
+#: (``affine_min_px=0`` disables its fast path, so its own solver is what is measured).
+SHAPES = {"translation": {}, "affine": {"shape": "affine", "affine_min_px": 0.0}}
+
 SAMPLE5_SHIFTED = "Sample5-001_X0.10_Y0.10_N2_C100_R20.tif"
 SAMPLE5_ZERO = "Sample5-000_X0.00_Y0.00_N2_C75_R10.tif"
 
@@ -29,9 +33,16 @@ def _run(folder, image, **kw):
     return match_files(folder / "Sample5_Reference.tif", folder / image, params)
 
 
+def _affine_used(r, kw):
+    if kw:  # the affine solver really ran on (nearly) every node
+        assert r.extra["affine"].mean() > 0.9
+
+
+@pytest.mark.parametrize("shape", SHAPES)
 @pytest.mark.parametrize("patch", [35, 41])
-def test_sample5_shift_0p1_icgn(sample5, patch):
-    r = _run(sample5, SAMPLE5_SHIFTED, patch=patch)
+def test_sample5_shift_0p1_icgn(sample5, patch, shape):
+    r = _run(sample5, SAMPLE5_SHIFTED, patch=patch, **SHAPES[shape])
+    _affine_used(r, SHAPES[shape])
     ok = r.ok
     assert ok.sum() > 0.95 * len(r)  # a clean speckle image: nearly every node is ok
     for comp in (r.u, r.v):
@@ -43,8 +54,10 @@ def test_sample5_shift_0p1_icgn(sample5, patch):
         assert 0.5 * err.std() < np.median(r.sigma[ok]) < 3 * err.std()
 
 
-def test_sample5_zero_shift_icgn(sample5):
-    r = _run(sample5, SAMPLE5_ZERO, patch=41)
+@pytest.mark.parametrize("shape", SHAPES)
+def test_sample5_zero_shift_icgn(sample5, shape):
+    r = _run(sample5, SAMPLE5_ZERO, patch=41, **SHAPES[shape])
+    _affine_used(r, SHAPES[shape])
     ok = r.ok
     # Issue 2 target: |mean| ≤ 0.002 px for the noise-only image.
     assert abs(r.u[ok].mean()) <= 0.002
@@ -66,21 +79,24 @@ def texture():
     return fractal_texture((192, 192), beta=1.0, seed=7)
 
 
-def _systematic_errors(texture, refine):
+def _systematic_errors(texture, refine, **kw):
     """Mean error of (u, v) over the grid for exact Fourier shifts 0.0 … 0.9 px."""
     errors = []
-    params = DicParams(patch=31, spacing=16, search=3, refine=refine, percentile=100, margin=2)
+    params = DicParams(patch=31, spacing=16, search=3, refine=refine, percentile=100, margin=2,
+                       **kw)
     for s in np.arange(0.0, 1.0, 0.1):
         dx, dy = s, -0.6 * s
         moved = fourier_shift(texture, dx, dy)
         r = match_grid(texture.astype(np.float32), moved.astype(np.float32), params)
         assert r.ok.sum() == len(r)
+        _affine_used(r, kw)
         errors.append((r.u[r.ok].mean() - dx, r.v[r.ok].mean() - dy))
     return np.abs(np.array(errors))
 
 
-def test_icgn_does_not_pixel_lock(texture):
-    err = _systematic_errors(texture, "icgn")
+@pytest.mark.parametrize("shape", SHAPES)
+def test_icgn_does_not_pixel_lock(texture, shape):
+    err = _systematic_errors(texture, "icgn", **SHAPES[shape])
     # Issue 2 target: systematic error ≤ 0.01 px at every shift (we measure ≤ 0.002 px).
     assert err.max() <= 0.01
 

@@ -24,7 +24,8 @@ def unrelated():
     return a, b
 
 
-@pytest.mark.parametrize("kw", [{}, {"coarse_levels": 0}, {"refine": "parabola"}])
+@pytest.mark.parametrize("kw", [{}, {"coarse_levels": 0}, {"refine": "parabola"},
+                                {"shape": "affine"}, {"median_threshold": 2.0}])
 def test_unrelated_images_give_statuses_not_warnings(unrelated, kw):
     a, b = unrelated
     with warnings.catch_warnings():
