@@ -86,3 +86,26 @@ def test_missing_and_mismatched_files(photos, tmp_path, capsys):
     captured = capsys.readouterr()
     assert json.loads(captured.out)["type"] == "InputError"
     assert "differ in size" in captured.err
+
+
+def test_shape_similarity_and_median_options(photos, tmp_path, capsys):
+    out = tmp_path / "nodes.csv"
+    code = main(["dic", *_args(photos), "--shape", "affine", "--similarity", "gradient",
+                 "--median-threshold", "2", "--percentile", "100", "--out", str(out), "--json"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert "affine_nodes" in summary and 0 <= summary["affine_nodes"] <= summary["nodes"]
+    assert "outlier" in summary["counts"]
+    assert summary["ok"] >= 0.8 * summary["nodes"]
+    rows = [line.split(",") for line in out.read_text().splitlines()[1:]]
+    ok = [r for r in rows if r[-1] == "ok"]
+    # A rigid 8-bit shift: the gradient similarity is noisier than NCC on 8-bit levels (we
+    # measure ≤ 0.03 px per node against NCC's 0.004 px).
+    assert all(abs(float(r[2]) - 1.25) < 0.05 and abs(float(r[3]) + 0.5) < 0.05 for r in ok)
+
+
+def test_bad_shape_exits_2(photos, tmp_path, capsys):
+    code = main(["dic", *_args(photos), "--shape", "affine", "--refine", "parabola", "--out",
+                 str(tmp_path / "n.csv")])
+    assert code == 2
+    assert "affine" in capsys.readouterr().err

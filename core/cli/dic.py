@@ -17,7 +17,7 @@ NAME = "dic"
 
 
 def register(subparsers, common) -> None:
-    from ..dic._params import REFINE_METHODS, SHAPES, DicParams
+    from ..dic._params import REFINE_METHODS, SHAPES, SIMILARITIES, DicParams
 
     d = DicParams()
     p = subparsers.add_parser(
@@ -56,6 +56,10 @@ def register(subparsers, common) -> None:
                    help="IC-GN shape function: translation, or affine where the displacement "
                         "changes across a patch (slide rims, scarps); only nodes whose "
                         f"neighbours show strain are refined that way (default {d.shape})")
+    p.add_argument("--similarity", choices=SIMILARITIES, default=d.similarity,
+                   help="what is correlated: grey levels (ncc), or the band-passed Laplacian of "
+                        "their log (gradient: for photos of other hours, moving shadows, wet "
+                        f"rock) (default {d.similarity})")
     p.add_argument("--median-threshold", type=float, default=d.median_threshold,
                    help="normalised median test against the 8 grid neighbours (Westerweel & "
                         "Scarano 2005): above this a node becomes 'outlier'; 0 = off "
@@ -81,7 +85,7 @@ def run(args):
         raise InputError(f"--plot {args.plot}: use a .png, .jpg, .pdf or .svg file name")
     params = DicParams(patch=args.patch, spacing=args.spacing, search=args.search,
                        ncc_min=args.ncc_min, percentile=args.percentile, refine=args.refine,
-                       workers=args.workers, shape=args.shape,
+                       workers=args.workers, shape=args.shape, similarity=args.similarity,
                        median_threshold=args.median_threshold)
     result = match_files(args.reference, args.deformed, params, mask_path=args.mask,
                          progress=Progress("dic", quiet=args.quiet or args.json))

@@ -17,12 +17,13 @@ Example
 """
 
 from ._match import apply_filters, grid_layout, match_files, match_grid, median_test
-from ._params import REFINE_METHODS, SHAPES, DicParams
+from ._params import REFINE_METHODS, SHAPES, SIMILARITIES, DicParams
 from ._result import STATUSES, DicResult, status_codes
 
 __all__ = [
     "REFINE_METHODS",
     "SHAPES",
+    "SIMILARITIES",
     "STATUSES",
     "DicParams",
     "DicResult",

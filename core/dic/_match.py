@@ -74,6 +74,34 @@ def _mean(g: np.ndarray, name: str) -> float:
     return mean
 
 
+def _gradient_images(ref: np.ndarray, dfm: np.ndarray, scale: float):
+    """The images the ``"gradient"`` similarity correlates: the Laplacian of the log-intensity,
+    band-passed (a difference of Gaussians, σ = 1 and 3 px).
+
+    A shadow, a change of sun or wet rock multiplies the grey levels by a slowly varying
+    factor S: log I = log S + log R, and the band-pass removes log S except along a sharp
+    shadow edge, while it keeps the ground's texture R. Each result is rescaled to the
+    standard deviation of its source, so ``texture_min`` keeps its meaning in grey levels.
+    Returns the two float32 images and their means.
+    """
+    k1, k3 = gauss_kernel(1.0), gauss_kernel(3.0)
+    out = []
+    for img in (ref, dfm):
+        # The offset (a tenth of the mean grey level) keeps the quantisation noise of the darkest
+        # pixels from being blown up by the logarithm.
+        offset = 0.1 * float(img.mean(dtype=np.float64)) + scale
+        lg = np.log(np.maximum(img, 0.0) + np.float32(offset))
+        band = sep_filter(lg, k1, k1)
+        band -= sep_filter(lg, k3, k3)
+        del lg
+        std_b = float(band.std(dtype=np.float64))
+        if std_b > 0:
+            band *= np.float32(float(img.std(dtype=np.float64)) / std_b)
+        out.append(band)
+    return out[0], out[1], (float(out[0].mean(dtype=np.float64)),
+                            float(out[1].mean(dtype=np.float64)))
+
+
 def _initial_array(initial: Initial, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     n = x.size
     if initial is None:
@@ -432,6 +460,8 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
         raise InputError(f"reference and deformed images differ in size: {ref.shape[1]}×"
                          f"{ref.shape[0]} px vs {dfm.shape[1]}×{dfm.shape[0]} px (W×H)")
     h, w = ref.shape
+    if params.similarity == "gradient":
+        ref, dfm, means = _gradient_images(ref, dfm, scale)
     if mask is not None:
         mask = np.asarray(mask)
         if mask.shape != (h, w):

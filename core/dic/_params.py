@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 
 from ..errors import ConfigError
 
-__all__ = ["REFINE_METHODS", "SHAPES", "DicParams"]
+__all__ = ["REFINE_METHODS", "SHAPES", "SIMILARITIES", "DicParams"]
 
 #: Sub-pixel refinements: inverse-compositional Gauss–Newton (no pixel locking) or the
 #: 3-point parabola on the NCC peak (cheap, biased towards integer pixels; kept for comparison).
@@ -16,6 +16,10 @@ REFINE_METHODS = ("icgn", "parabola")
 #: IC-GN shape functions: rigid translation of the patch, or first order (affine: the
 #: displacement may change linearly across the patch).
 SHAPES = ("translation", "affine")
+
+#: What is correlated: the grey levels (zero-normalised cross-correlation), or the
+#: band-passed Laplacian of their logarithm (gradient-based, robust to shadows and light).
+SIMILARITIES = ("ncc", "gradient")
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,14 @@ class DicParams:
     median_eps_px : float
         The ε of the median test, px: the spread accepted as noise when the neighbours agree
         exactly. Default 0.1.
+    similarity : {"ncc", "gradient"}
+        ``"ncc"``: the grey levels are correlated (ZNCC; insensitive to a gain and an offset
+        uniform over the patch). ``"gradient"``: both photos are first turned into the
+        band-passed Laplacian of their log-intensity (a difference of Gaussians of σ 1 and
+        3 px: second derivatives, i.e. the divergence of the log-image gradient), which a
+        slowly varying illumination factor (a moving shadow, another hour, wet rock) does not
+        change; then the same search, refinement and ZNCC run on them. For pairs taken in
+        different light; see docs/dic.md for when it pays. Default ``"ncc"``.
     """
 
     patch: int = 40
@@ -124,6 +136,7 @@ class DicParams:
     affine_min_px: float = 0.05
     median_threshold: float = 0.0
     median_eps_px: float = 0.1
+    similarity: str = "ncc"
 
     def __post_init__(self):
         def bad(name, why):
@@ -165,6 +178,8 @@ class DicParams:
             bad("median_threshold", "must be ≥ 0 (0 = no median test)")
         if not float(self.median_eps_px) > 0:
             bad("median_eps_px", "must be > 0")
+        if self.similarity not in SIMILARITIES:
+            bad("similarity", f"must be one of {', '.join(SIMILARITIES)}")
 
     @property
     def n_workers(self) -> int:
