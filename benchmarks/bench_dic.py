@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # plain_dic (the per-node peer)
 
 H, W = 3456, 5184
 PATCH, SPACING, SEARCH = 40, 40, 16
@@ -112,25 +113,14 @@ def run_diphorm(ref, dfm, repeat, **kw):
 
 def run_matchtemplate(ref, dfm, repeat):
     import cv2
+    from plain_dic import match_node
 
     top, left = node_grid()
 
     def loop():
         out = np.empty((top.size, 2))
         for k, (r0, c0) in enumerate(zip(top.tolist(), left.tolist())):
-            tpl = ref[r0:r0 + PATCH, c0:c0 + PATCH]
-            y0, x0 = max(r0 - SEARCH, 0), max(c0 - SEARCH, 0)
-            win = dfm[y0:min(r0 + PATCH + SEARCH, H), x0:min(c0 + PATCH + SEARCH, W)]
-            cc = cv2.matchTemplate(win, tpl, cv2.TM_CCOEFF_NORMED)
-            _, _, _, (x, y) = cv2.minMaxLoc(cc)
-            dx = dy = 0.0
-            if 0 < x < cc.shape[1] - 1:
-                a, b, c = cc[y, x - 1], cc[y, x], cc[y, x + 1]
-                dx = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
-            if 0 < y < cc.shape[0] - 1:
-                a, b, c = cc[y - 1, x], cc[y, x], cc[y + 1, x]
-                dy = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
-            out[k] = (x0 + x + dx - c0, y0 + y + dy - r0)
+            out[k] = match_node(ref, dfm, r0, c0, PATCH, SEARCH)[:2]
         return out
 
     secs, d = timed(loop, repeat)

@@ -4,9 +4,10 @@ What a user pays: interpreter start, imports, decoding both photos, the correlat
 the node table. The same 18 MP 8-bit PNG pair as ``bench_dic.py`` (5184 × 3456 px 1/f texture
 and a copy deformed by the same known smooth field), 40 px patches on a 40 px grid, ±16 px:
 
-* ``script`` — a plain per-node script as a user would write it: ``cv2.imread`` both photos
-  (grey), a Python loop of ``cv2.matchTemplate(TM_CCOEFF_NORMED)`` on the ±16 px window +
-  3-point parabola per node, ``numpy.savetxt`` of x, y, u, v, ncc;
+* ``script`` — ``benchmarks/plain_dic.py``, a plain per-node script as a user would write
+  it: ``cv2.imread`` both photos (grey), a Python loop of
+  ``cv2.matchTemplate(TM_CCOEFF_NORMED)`` on the ±16 px window + 3-point parabola per node,
+  ``numpy.savetxt`` of x, y, u, v, ncc;
 * ``command`` — ``python -m diphorm.core.cli dic REF DEF --out nodes.csv --quiet`` (defaults).
 
 Runs alternate (script, command, command, script, …) so that a change of the machine's load
@@ -36,35 +37,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-PLAIN_SCRIPT = r'''
-import sys
-import cv2
-import numpy as np
-
-P, S, R = 40, 40, 16
-ref = cv2.imread(sys.argv[1], cv2.IMREAD_GRAYSCALE)
-dfm = cv2.imread(sys.argv[2], cv2.IMREAD_GRAYSCALE)
-h, w = ref.shape
-rows = []
-for r0 in range((h - P) % S // 2, h - P + 1, S):
-    for c0 in range((w - P) % S // 2, w - P + 1, S):
-        tpl = ref[r0:r0 + P, c0:c0 + P]
-        y0, x0 = max(r0 - R, 0), max(c0 - R, 0)
-        win = dfm[y0:min(r0 + P + R, h), x0:min(c0 + P + R, w)]
-        cc = cv2.matchTemplate(win, tpl, cv2.TM_CCOEFF_NORMED)
-        _, best, _, (x, y) = cv2.minMaxLoc(cc)
-        dx = dy = 0.0
-        if 0 < x < cc.shape[1] - 1:
-            a, b, c = cc[y, x - 1], cc[y, x], cc[y, x + 1]
-            dx = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
-        if 0 < y < cc.shape[0] - 1:
-            a, b, c = cc[y - 1, x], cc[y, x], cc[y + 1, x]
-            dy = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
-        rows.append((c0 + (P - 1) / 2, r0 + (P - 1) / 2, x0 + x + dx - c0, y0 + y + dy - r0,
-                     best))
-np.savetxt(sys.argv[3], np.array(rows), delimiter=",", fmt="%.5f",
-           header="x,y,u,v,ncc", comments="")
-'''
+PLAIN_SCRIPT = Path(__file__).resolve().parent / "plain_dic.py"
 
 
 def make_pair(folder: Path) -> None:
@@ -108,8 +81,7 @@ def accuracy(csv_path: Path) -> float:
 
 
 def series(folder: Path, pairs: int, env: dict) -> dict:
-    script = folder / "plain_dic.py"
-    script.write_text(PLAIN_SCRIPT)
+    script = PLAIN_SCRIPT
     ref, dfm = folder / "ref.png", folder / "def.png"
     cmds = {
         "script": [sys.executable, str(script), str(ref), str(dfm), str(folder / "plain.csv")],

@@ -224,6 +224,19 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
     return u, v, ncc, sigma, ok
 
 
+def _warp_matrices(p: np.ndarray) -> np.ndarray:
+    """Affine warps (n, 3, 3) from parameters (n, 6) ``(u, v, u_x, u_y, v_x, v_y)``."""
+    w = np.zeros((p.shape[0], 3, 3))
+    w[:, 0, 0] = 1.0 + p[:, 2]
+    w[:, 0, 1] = p[:, 3]
+    w[:, 0, 2] = p[:, 0]
+    w[:, 1, 0] = p[:, 4]
+    w[:, 1, 1] = 1.0 + p[:, 5]
+    w[:, 1, 2] = p[:, 1]
+    w[:, 2, 2] = 1.0
+    return w
+
+
 def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarray,
                 top: np.ndarray, left: np.ndarray, patch: int, p0: np.ndarray, order: int = 5,
                 max_iter: int = 20, tol_px: float = 1e-3, max_step_px: float = 3.0,
@@ -283,14 +296,7 @@ def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarra
         if solvable.any():
             hinv[solvable] = np.linalg.inv(hess[solvable])
         p0 = np.asarray(p0, dtype=np.float64)
-        warp = np.zeros((n, 3, 3))
-        warp[:, 0, 0] = 1.0 + p0[:, 2]
-        warp[:, 0, 1] = p0[:, 3]
-        warp[:, 0, 2] = p0[:, 0]
-        warp[:, 1, 0] = p0[:, 4]
-        warp[:, 1, 1] = 1.0 + p0[:, 5]
-        warp[:, 1, 2] = p0[:, 1]
-        warp[:, 2, 2] = 1.0
+        warp = _warp_matrices(p0)
         ncc = np.full(n, np.nan)
         converged = np.zeros(n, bool)
         active = np.flatnonzero(solvable)
@@ -314,14 +320,7 @@ def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarra
             b = gain[:, None] * (sjg - gbar[:, None] * sj[active]) - sjf[active]
             ncc[active] = _dots(fz[active], g) / (df[active] * dg)
             dp = np.matmul(hinv[active], b[:, :, None])[:, :, 0]
-            wd = np.zeros((active.size, 3, 3))
-            wd[:, 0, 0] = 1.0 + dp[:, 2]
-            wd[:, 0, 1] = dp[:, 3]
-            wd[:, 0, 2] = dp[:, 0]
-            wd[:, 1, 0] = dp[:, 4]
-            wd[:, 1, 1] = 1.0 + dp[:, 5]
-            wd[:, 1, 2] = dp[:, 1]
-            wd[:, 2, 2] = 1.0
+            wd = _warp_matrices(dp)
             fin = np.isfinite(wd).all(axis=(1, 2)) & (np.abs(np.linalg.det(
                 np.where(np.isfinite(wd), wd, 0.0))) > 1e-6)
             wd[~fin] = np.eye(3)
