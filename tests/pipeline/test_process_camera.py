@@ -71,7 +71,7 @@ def test_series_starts_at_zero_and_nodes_open_as_a_pointz_layer(site_copy):
     assert vals.size and np.all(vals == 0.0)
     statuses = {r[0] for r in con.execute("SELECT DISTINCT status FROM series")}
     assert statuses <= {"ok", "interpolated", "masked", "theta", "no_depth", "low_ncc",
-                        "percentile", "edge", "no_texture", "missing"}
+                        "percentile", "edge", "no_texture", "outlier", "missing"}
     assert "masked" in statuses          # nodes outside the AOI keep a row with their reason
     con.close()
     nodes = gpd.read_file(site_copy / "diphorm.gpkg", layer="nodes")
