@@ -40,6 +40,9 @@ DIC_KEYS = {
     "interp_order": ((int,), lambda v: v in (3, 5), "3 or 5"),
     "coarse_levels": ((int,), lambda v: v in (0, 1), "0 or 1"),
     "workers": _POS_INT, "block": _POS_INT,
+    "shape": ((str,), lambda v: v in ("translation", "affine"), '"translation" or "affine"'),
+    "similarity": ((str,), lambda v: v in ("ncc", "gradient"), '"ncc" or "gradient"'),
+    "median_threshold": ((int, float), lambda v: v >= 0, "a number ≥ 0 (0 = off)"),
 }
 PROJECTION_KEYS = {
     "theta_max_deg": ((int, float), lambda v: 0 < v <= 90, "a number in (0, 90]"),
