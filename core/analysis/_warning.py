@@ -60,8 +60,8 @@ class WarningThresholds:
                                                          "alarm": 15.0})
     acceleration_mm_d2: dict = field(default_factory=lambda: {"attention": 0.2, "alert": 0.5,
                                                               "alarm": 2.0})
-    velocity_window_days: float = 1.0
-    trend_days: float = 5.0
+    velocity_window_days: float = 2.0
+    trend_days: float = 7.0
     forecast_window_days: float = 10.0
 
     def __post_init__(self):
@@ -123,6 +123,24 @@ def velocity_series(t_days, disp_mm, window_days: float = 1.0, min_points: int =
         return np.zeros(0), np.zeros(0), np.zeros(0)
     a = np.asarray(out)
     return a[:, 0], a[:, 1], a[:, 2]
+
+
+def _acceleration(tm, v, sv, trend_days: float) -> tuple[float, float]:
+    """Slope (mm/day²) and 1σ of the velocities of the last ``trend_days`` (weighted by their
+    errors, scaled by the scatter when larger); NaN with fewer than 3 velocities."""
+    if tm.size == 0:
+        return float("nan"), float("nan")
+    m = (tm >= tm[-1] - trend_days) & np.isfinite(sv) & (sv > 0)
+    if m.sum() < 3:
+        return float("nan"), float("nan")
+    t, y, w = tm[m], v[m], 1.0 / sv[m] ** 2
+    X = np.column_stack([np.ones_like(t), t - t.mean()])
+    A = X.T @ (X * w[:, None])
+    coef = np.linalg.solve(A, X.T @ (w * y))
+    r = y - X @ coef
+    chi2 = float((w * r * r).sum() / max(1, t.size - 2))
+    cov = np.linalg.inv(A) * max(1.0, chi2)
+    return float(coef[1]), float(math.sqrt(cov[1, 1]))
 
 
 def _level(value: float, table: dict) -> str:
@@ -196,9 +214,10 @@ def fukuzono_forecast(t_days, disp_mm, window_days: float = 10.0, min_points: in
     over times after the last sample and ``c, 1/A`` by linear least squares for each. The
     95 % interval of ``t_f`` is the profile-likelihood one: the ``t_f`` whose SSE exceeds the
     minimum by at most ``s² · χ²₁(0.95)``. None when the motion is not accelerating
-    (``A ≤ 0``), when the interval is unbounded within ``horizon_factor × window_days`` after
-    the last sample (a constant velocity fits as well: the failure cannot be placed), or with
-    fewer than ``min_points`` samples.
+    (``A ≤ 0``), when a constant acceleration (a parabola) fits the window better than the law
+    (the motion accelerates, but not towards a failure), when the interval is unbounded
+    within ``horizon_factor × window_days`` after the last sample (a constant velocity fits
+    as well: the failure cannot be placed), or with fewer than ``min_points`` samples.
     """
     from scipy.optimize import minimize_scalar
 
@@ -224,6 +243,11 @@ def fukuzono_forecast(t_days, disp_mm, window_days: float = 10.0, min_points: in
     g_best = float(res.x) if res.fun <= sse[i] else float(gaps[i])
     sse_min, (c, k) = _log_model_sse(t, y, t_last + g_best)
     if not k > 0:
+        return None
+    # the law must explain the curve better than a constant acceleration (a parabola, as many
+    # parameters): otherwise the motion accelerates but not towards a failure
+    quad = np.polyfit(t - t_last, y, 2, full=True)[1]
+    if quad.size and sse_min > float(quad[0]):
         return None
     dof = t.size - 3
     s2 = sse_min / dof
@@ -275,7 +299,8 @@ def evaluate_roi_warning(roi: str, times_utc, disp_mm, thresholds: WarningThresh
     -------
     dict
         ``site, roi, time_utc, level, previous_level, changed, velocity_mm_d,
-        velocity_sigma_mm_d, acceleration_mm_d2, thresholds, forecast`` (forecast: None, or
+        velocity_sigma_mm_d, acceleration_mm_d2, acceleration_sigma_mm_d2, thresholds,
+        forecast``; the acceleration raises the level only when it exceeds 2σ (forecast: None, or
         ``t_failure_utc``, ``ci95_utc``, ``sigma_days``, ``window_utc``, ``n_points``,
         ``method``).
     """
@@ -292,11 +317,11 @@ def evaluate_roi_warning(roi: str, times_utc, disp_mm, thresholds: WarningThresh
     tm, v, sv = velocity_series(t, y, thresholds.velocity_window_days)
     vel = float(v[-1]) if v.size else float("nan")
     vsig = float(sv[-1]) if sv.size else float("nan")
-    acc = float("nan")
-    recent = tm >= (tm[-1] - thresholds.trend_days) if tm.size else np.zeros(0, bool)
-    if recent.sum() >= 2:
-        acc = float(np.polyfit(tm[recent], v[recent], 1)[0])
-    level = warning_level(vel, acc, thresholds)
+    acc, acc_sig = _acceleration(tm, v, sv, thresholds.trend_days)
+    # an acceleration counts only when it is significant (> 2σ): noise in short velocity
+    # windows must not raise the level
+    acc_for_level = acc if np.isfinite(acc) and acc > 2 * acc_sig else float("nan")
+    level = warning_level(vel, acc_for_level, thresholds)
     fc = fukuzono_forecast(t, y, thresholds.forecast_window_days)
 
     def at(d):
@@ -318,7 +343,7 @@ def evaluate_roi_warning(roi: str, times_utc, disp_mm, thresholds: WarningThresh
         "time_utc": ts.max().strftime("%Y-%m-%dT%H:%M:%SZ"),
         "level": level, "previous_level": previous_level, "changed": level != previous_level,
         "velocity_mm_d": clean(vel), "velocity_sigma_mm_d": clean(vsig),
-        "acceleration_mm_d2": clean(acc),
+        "acceleration_mm_d2": clean(acc), "acceleration_sigma_mm_d2": clean(acc_sig),
         "thresholds": {"velocity_mm_d": dict(thresholds.velocity_mm_d),
                        "acceleration_mm_d2": dict(thresholds.acceleration_mm_d2)},
         "forecast": forecast,

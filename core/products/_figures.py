@@ -11,12 +11,12 @@ import numpy as np
 __all__ = ["new_figure", "plot_roi_curves", "plot_rts_comparison", "plot_violins", "save_figure"]
 
 
-def new_figure(width_in: float = 8.0, height_in: float = 4.5):
+def new_figure(width_in: float = 8.0, height_in: float = 4.5, layout: str | None = "constrained"):
     """A matplotlib Figure with an Agg canvas (safe in threads, servers and QGIS)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width_in, height_in), dpi=110)
+    fig = Figure(figsize=(width_in, height_in), dpi=110, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -116,27 +116,30 @@ def plot_rts_comparison(path, pairs, metrics: dict, unit: str = "mm",
     cols = min(4, n)
     rows = int(np.ceil(n / cols)) + 1
     fig = new_figure(3.4 * cols, 2.6 * rows)
+    gs = fig.add_gridspec(rows, cols)
     for i, tid in enumerate(ids):
-        ax = fig.add_subplot(rows, cols, i + 1)
+        ax = fig.add_subplot(gs[i // cols, i % cols])
         g = pairs[pairs["target_id"] == tid]
         d = _dates(g["time_utc"])
         ax.plot(d, g["rts_mm"], "-", color="k", lw=1.2, label="RTS")
         ax.plot(d, g["diphorm_mm"], "o", ms=2.5, color="C3", label="DIPHORM")
         m = metrics.get(tid, {})
-        ax.set_title(f"{tid}  RMSE {m.get('rmse_mm', np.nan):.1f} {unit}", fontsize=8)
+        rmse = m.get("rmse_mm")
+        ax.set_title(f"{tid}  RMSE {rmse if rmse is not None else np.nan:.1f} {unit}",
+                     fontsize=8)
         ax.tick_params(labelsize=6)
         for lab in ax.get_xticklabels():
             lab.set_rotation(30)
         if i == 0:
             ax.legend(fontsize=6)
-    ax = fig.add_subplot(rows, 1, rows)
+    ax = fig.add_subplot(gs[rows - 1, :])
     ax.plot(pairs["rts_mm"], pairs["diphorm_mm"], ".", ms=3, color="C0")
-    lim = np.nanmax(np.abs(np.concatenate([pairs["rts_mm"], pairs["diphorm_mm"]]))) if len(
-        pairs) else 1.0
-    ax.plot([-lim, lim], [-lim, lim], "k--", lw=0.8)
+    both = np.concatenate([pairs["rts_mm"], pairs["diphorm_mm"]]) if len(pairs) else [0, 1]
+    lo, hi = float(np.nanmin(both)), float(np.nanmax(both))
+    ax.plot([lo, hi], [lo, hi], "k--", lw=0.8)
     ax.set_xlabel(f"RTS ({unit})")
     ax.set_ylabel(f"DIPHORM ({unit})")
-    o = metrics.get("overall", {})
+    o = {k: (np.nan if v is None else v) for k, v in metrics.get("overall", {}).items()}
     ax.set_title(f"all targets: RMSE {o.get('rmse_mm', np.nan):.2f} {unit}, bias "
                  f"{o.get('bias_mm', np.nan):+.2f} {unit}, r {o.get('r', np.nan):.3f}, "
                  f"n {o.get('n', 0)}", fontsize=9)

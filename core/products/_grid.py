@@ -99,13 +99,18 @@ def aligned_grid(dem: Grid, factor: int = 1, bounds=None) -> Grid:
                 (max(1, r1 - r0), max(1, c1 - c0)))
 
 
-def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float) -> np.ndarray:
+def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
+                        exact_at_points: bool = True) -> np.ndarray:
     """Scattered values → grid by linear interpolation on their Delaunay triangulation.
 
     Never extrapolated: a cell gets a value only if its centre lies inside the triangulation
-    *and* within ``max_distance`` (map units) of a data point; a cell that contains a data
-    point but whose centre falls just outside the triangulation takes the nearest point's
-    value (so every point lands in the raster).
+    *and* within ``max_distance`` (map units) of a data point. With ``exact_at_points`` a
+    cell that contains data points takes the value of the one nearest its centre (the
+    measurement, not an interpolation of its neighbours: on a steep displacement gradient,
+    e.g. the edge of a landslide, the two differ); then, with cells smaller than the point
+    spacing, the raster at every point equals its value. Without it, a cell containing a
+    point but whose centre falls just outside the triangulation still takes the nearest
+    point's value (so every point lands in the raster).
 
     Parameters
     ----------
@@ -161,6 +166,17 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float) -> np.nda
         hole = ~np.isfinite(res).all(axis=1) & (dist <= grid.step * math.sqrt(0.5))
         res[hole] = v[near[hole]]
         res[dist > max_distance] = np.nan
+        if exact_at_points:
+            r, c = grid.index(p[:, 0] + ox, p[:, 1] + oy)
+            inside = (r >= 0) & (c >= 0) & (r < grid.shape[0]) & (c < grid.shape[1])
+            cell = r[inside] * grid.shape[1] + c[inside]
+            d2 = ((p[inside, 0] - q[cell, 0]) ** 2 + (p[inside, 1] - q[cell, 1]) ** 2)
+            # per cell, the point nearest its centre: sort by distance, keep the first
+            order = np.lexsort((d2, cell))
+            first = np.ones(order.size, bool)
+            first[1:] = cell[order][1:] != cell[order][:-1]
+            pick = order[first]
+            res[cell[pick]] = v[np.flatnonzero(inside)[pick]]
         for j, k in enumerate(layers):
             out[k] = res[:, j].reshape(grid.shape)
     return out

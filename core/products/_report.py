@@ -164,7 +164,7 @@ class _PdfWriter:
         from ._figures import new_figure
 
         self.flush()
-        self.fig = new_figure(*_A4)
+        self.fig = new_figure(*_A4, layout=None)   # axes placed by hand
         self.page += 1
         self.fig.text(0.07, 0.975, self.header, fontsize=7, color="#666", va="top")
         self.fig.text(0.93, 0.975, f"page {self.page}", fontsize=7, color="#666", va="top",

@@ -38,6 +38,8 @@ def _with_positions(table, nodes):
     from ..analysis import as_nodes_frame
 
     pos = as_nodes_frame(nodes)[["node_id", "x", "y", "z"]]
+    # a table already merged with positions: the given positions win
+    table = table.drop(columns=[c for c in ("x", "y", "z") if c in table.columns])
     out = table.merge(pos, on="node_id", how="left", validate="many_to_one")
     if out["x"].isna().all() and len(out):
         raise InputError("no node of the table has a position: check the node ids")

@@ -42,8 +42,8 @@ def test_velocity_series_of_a_straight_line():
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3, 4, 5])
 def test_fukuzono_forecast_lands_within_its_interval(seed):
-    # On 200 seeds the 95 % interval contains the true failure time 93 % of the time (the
-    # bounded-scan check of the method); these six fixed seeds are among those that do, so
+    # On 200 seeds the 95 % interval contains the true failure time 93 % of the time (5 of
+    # the 200 give no forecast); these six fixed seeds are among those that do, so
     # the test is deterministic: it fails if the estimate or its interval change materially.
     t, x = _accelerating(seed)
     fc = fukuzono_forecast(t, x, window_days=10.0)
@@ -63,6 +63,8 @@ def test_no_forecast_for_steady_or_decelerating_motion():
     t = np.arange(0.0, 20.0, 0.25)
     assert fukuzono_forecast(t, 1.5 * t + rng.normal(0, 0.3, t.size)) is None
     assert fukuzono_forecast(t, 10 * np.sqrt(t + 1) + rng.normal(0, 0.1, t.size)) is None
+    # a constant acceleration (velocity growing linearly) is not heading for a failure
+    assert fukuzono_forecast(t, 0.5 * t + 0.1 * t ** 2 + rng.normal(0, 0.3, t.size)) is None
 
 
 def test_levels_and_thresholds():
@@ -83,12 +85,13 @@ def test_evaluate_roi_warning_on_the_accelerating_roi():
     t, x = _accelerating(1)
     t0 = dt.datetime(2024, 3, 1, tzinfo=dt.timezone.utc)
     times = [t0 + dt.timedelta(days=float(d)) for d in t]
-    th = WarningThresholds(velocity_mm_d={"attention": 1.0, "alert": 3.0, "alarm": 10.0})
+    th = WarningThresholds(velocity_mm_d={"attention": 1.0, "alert": 3.0, "alarm": 10.0},
+                           velocity_window_days=1.0)
     a = evaluate_roi_warning("ROI2", times, x, th, previous_level="attention", site="demo")
     # v(25.5) = 1 / (A · 4.5) = 3.3 mm/day → alert; the curve accelerates
     assert a["level"] == "alert" and a["changed"] and a["previous_level"] == "attention"
     assert a["velocity_mm_d"] == pytest.approx(15.0 / (TF - 25.5), rel=0.15)
-    assert a["acceleration_mm_d2"] > 0
+    assert a["acceleration_mm_d2"] > 2 * a["acceleration_sigma_mm_d2"]   # significant
     f = a["forecast"]
     tf_true = t0 + dt.timedelta(days=TF)
     lo, hi = (dt.datetime.strptime(s, "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=dt.timezone.utc)

@@ -84,9 +84,7 @@ def test_map_raster_values_crs_bands_alignment(scene, tmp_path):
         assert abs(n - round(n)) < 1e-9
     assert grid_from_raster(path).geotransform == tuple(gt)
 
-    # values at the node positions equal the node values within 1 mm (the bound);
-    # here the field is linear, so the only error is the gradient (≤ 0.1 mm/m) times the
-    # ≤ 0.71 m from the node to its cell centre
+    # values at the node positions equal the node values within 1 mm (the bound)
     good = period["status"].eq("ok").to_numpy()
     assert good.sum() == len(nodes) - len(HOLE)
     data[data == NODATA] = np.nan
@@ -95,11 +93,18 @@ def test_map_raster_values_crs_bands_alignment(scene, tmp_path):
         err = np.abs(at[b, good] - period[col].to_numpy()[good])
         assert np.nanmax(err) <= 1.0, col
         assert np.isfinite(at[b, good]).all(), col
-    # linear field, linear interpolation: exact at interior cell centres (float32 storage)
+    # a cell holding a node shows that node's value (float32 storage)
+    for b, (col, _) in enumerate(MAP_BANDS):
+        assert np.abs(at[b, good] - period[col].to_numpy()[good]).max() < 1e-4, col
+    # elsewhere: linear field, linear interpolation, exact at interior cell centres
     X, Y = grid.centres()
+    node_cell = np.zeros(grid.shape, bool)
+    r, c = grid.index(period["x"], period["y"])
+    node_cell[r, c] = True
     truth = 1.0 * field_mm(X.ravel(), Y.ravel())[:, 0].reshape(X.shape)
     inner = np.isfinite(data[0]) & (X > X0 + 1) & (X < X0 + 43) & (Y > Y0 + 1) & (Y < Y0 + 31)
     inner &= (np.hypot(X - (X0 + 20), Y - (Y0 + 16)) > 7)      # away from the hole's edges
+    inner &= ~node_cell
     assert inner.sum() > 500
     assert np.abs(data[0][inner] - truth[inner]).max() < 1e-3
     # velocity = magnitude / 10 days
