@@ -83,6 +83,10 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     nodes, series, shape, t_collapse = _node_series(site_dir, a.spacing, a.noise_mm, a.seed)
     t0, t1 = series["time_utc"].min(), series["time_utc"].max()
+    # the node series as CSV, the input of `diphorm compare --nodes`
+    series.merge(nodes[["node_id", "x", "y", "z"]], on="node_id").assign(
+        time_utc=series["time_utc"].dt.strftime("%Y-%m-%dT%H:%M:%SZ")).to_csv(
+        out / "node_series.csv", index=False, float_format="%.4f")
     res = {"nodes": len(nodes), "dates": int(series["time_utc"].nunique()),
            "period": [str(t0), str(t1)], "noise_mm": a.noise_mm}
 
