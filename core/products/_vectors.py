@@ -17,6 +17,7 @@ from ..errors import InputError
 
 __all__ = [
     "ARROW_FIELDS",
+    "STYLES_DIR",
     "SERIES_FIELDS",
     "arrow_frame",
     "node_series_frame",
@@ -110,16 +111,39 @@ def node_series_frame(series, nodes, crs):
     return gpd.GeoDataFrame(data, geometry=geoms, crs=crs)
 
 
+#: QML styles shipped with the plugin (diphorm_qgis/styles): graduated by ``mag_mm``; arrows
+#: drawn with QgsArrowSymbolLayer; the node series with its temporal properties on time_utc.
+STYLES_DIR = Path(__file__).resolve().parents[2] / "diphorm_qgis" / "styles"
+
+
+def _copy_style(path: Path, name: str) -> None:
+    """``<file>.qml`` next to the GeoPackage: QGIS loads it as the layer's default style."""
+    import shutil
+
+    src = STYLES_DIR / name
+    if src.is_file():
+        shutil.copyfile(src, path.with_suffix(".qml"))
+
+
 def write_arrows(path, period, nodes, crs, exaggeration: float = 1.0,
-                 layer: str = "arrows") -> Path:
-    """Write :func:`arrow_frame` as a GeoPackage layer (the file is replaced)."""
+                 layer: str = "arrows", style: bool = True) -> Path:
+    """Write :func:`arrow_frame` as a GeoPackage layer (the file is replaced); with ``style``
+    also ``<name>.qml`` beside it (arrows graduated by magnitude)."""
     from ..io.layers import write_gpkg
 
-    return write_gpkg(path, {layer: arrow_frame(period, nodes, crs, exaggeration)})
+    out = write_gpkg(path, {layer: arrow_frame(period, nodes, crs, exaggeration)})
+    if style:
+        _copy_style(out, "arrows.qml")
+    return out
 
 
-def write_node_series(path, series, nodes, crs, layer: str = "node_series") -> Path:
-    """Write :func:`node_series_frame` as a GeoPackage layer (the file is replaced)."""
+def write_node_series(path, series, nodes, crs, layer: str = "node_series",
+                      style: bool = True) -> Path:
+    """Write :func:`node_series_frame` as a GeoPackage layer (the file is replaced); with
+    ``style`` also ``<name>.qml`` beside it (temporal controller on ``time_utc``)."""
     from ..io.layers import write_gpkg
 
-    return write_gpkg(path, {layer: node_series_frame(series, nodes, crs)})
+    out = write_gpkg(path, {layer: node_series_frame(series, nodes, crs)})
+    if style:
+        _copy_style(out, "node_series.qml")
+    return out
