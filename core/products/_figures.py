@@ -79,7 +79,9 @@ def plot_roi_curves(path, curves: dict, fits: dict | None = None, t0=None,
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
-    fig.autofmt_xdate()
+    for lab in ax.get_xticklabels():   # (autofmt_xdate clashes with the constrained layout)
+        lab.set_rotation(30)
+        lab.set_horizontalalignment("right")
     return save_figure(fig, path)
 
 
