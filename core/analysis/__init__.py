@@ -8,7 +8,13 @@ Pure functions on arrays and DataFrames; no store, no file I/O except the writer
     period = period_displacement(series, "2023-10-10T00:00Z", "2023-11-10T00:00Z")
 """
 
-from ._collapse import CollapseEvent, detect_collapses, locate_collapse, ssim_map
+from ._collapse import (
+    CollapseEvent,
+    detect_collapses,
+    locate_collapse,
+    nodes_in_collapse,
+    ssim_map,
+)
 from ._roi import (
     ROI_STAT_COLUMNS,
     direction_deg,
@@ -52,6 +58,7 @@ __all__ = [
     "CollapseEvent",
     "detect_collapses",
     "locate_collapse",
+    "nodes_in_collapse",
     "ssim_map",
     "FailureForecast",
     "LEVELS",

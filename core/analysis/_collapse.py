@@ -34,7 +34,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["CollapseEvent", "change_map", "detect_collapses", "locate_collapse", "ssim_map"]
+__all__ = ["CollapseEvent", "change_map", "detect_collapses", "locate_collapse",
+           "nodes_in_collapse", "ssim_map"]
 
 
 def ssim_map(a: np.ndarray, b: np.ndarray, sigma: float = 1.5, data_range: float = 8.0
@@ -386,3 +387,20 @@ def locate_collapse(event: CollapseEvent, xyz: np.ndarray) -> dict:
                    "area_m2": round(area, 2) if math.isfinite(area) else None,
                    "pixels_with_depth": int(m.sum())}
     return event.world
+
+
+def nodes_in_collapse(event: CollapseEvent, nodes) -> np.ndarray:
+    """Ids of the nodes whose pixel ``(col, row)`` lies in the event's region: the nodes to
+    flag in the series from ``event.time_after_utc`` (their surface epoch must change)."""
+    from ._series import as_nodes_frame
+
+    nd = as_nodes_frame(nodes)
+    if "col" not in nd.columns or "row" not in nd.columns:
+        raise ValueError("nodes need col, row to be matched with an image region")
+    c = np.rint(nd["col"].to_numpy()).astype(np.int64)
+    r = np.rint(nd["row"].to_numpy()).astype(np.int64)
+    h, w = event.mask.shape
+    inside = (c >= 0) & (r >= 0) & (c < w) & (r < h)
+    hit = np.zeros(len(nd), bool)
+    hit[inside] = event.mask[r[inside], c[inside]]
+    return nd["node_id"].to_numpy()[hit]

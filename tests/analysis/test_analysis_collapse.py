@@ -7,7 +7,7 @@ import datetime as dt
 import numpy as np
 import pytest
 
-from diphorm.core.analysis import detect_collapses, locate_collapse, ssim_map
+from diphorm.core.analysis import detect_collapses, locate_collapse, nodes_in_collapse, ssim_map
 
 H, W = 200, 300
 RECT = (slice(60, 110), slice(120, 190))        # rows, cols of the collapse
@@ -95,3 +95,20 @@ def test_locate_on_the_map_with_a_depth_map():
     cx, cy = e.centroid
     assert w["centroid_xyz"][0] == pytest.approx(500000 + 0.1 * cx, abs=1.0)
     assert e.world is w
+
+
+def test_nodes_in_the_collapse_are_named():
+    import pandas as pd
+
+    frames, times = _sequence()
+    e = detect_collapses(frames, times, learn=4)[0]
+    rows, cols = np.mgrid[10:H:20, 10:W:20]
+    nodes = pd.DataFrame({"node_id": np.arange(rows.size) + 1, "x": 0.0, "y": 0.0, "z": 0.0,
+                          "col": cols.ravel().astype(float), "row": rows.ravel().astype(float)})
+    ids = set(nodes_in_collapse(e, nodes))
+    inside = set(nodes.loc[e.mask[nodes["row"].astype(int), nodes["col"].astype(int)],
+                           "node_id"])
+    assert ids == inside and ids
+    in_rect = set(nodes.loc[(nodes["row"] >= 60) & (nodes["row"] < 110) & (nodes["col"] >= 120)
+                            & (nodes["col"] < 190), "node_id"])
+    assert len(ids & in_rect) >= 0.5 * len(in_rect)
