@@ -78,6 +78,7 @@ def main(argv=None) -> int:
         remove_motion,
         stabilise_pair,
     )
+    from diphorm.core.stabilise._pair import WARP_VARIATION_PX
 
     f = 24.0 / 22.3 * w
     K = np.array([[f, 0, (w - 1) / 2 + 3.1], [0, f, (h - 1) / 2 - 2.4], [0, 0, 1.0]])
@@ -114,35 +115,56 @@ def main(argv=None) -> int:
     print(f"  fit: residual {motion.residual_rms_px:.4f} px RMS; camera motion error "
           f"{a['motion_error_px']:.4f} px; variation across half a patch "
           f"{a['variation_half_patch_px']:.4f} px (warp pass "
-          f"{'on' if a['variation_half_patch_px'] > 0.005 else 'off'})")
+          f"{'on' if a['variation_half_patch_px'] > WARP_VARIATION_PX else 'off'} in "
+          "stabilise_pair)")
 
     # ---------------------------------------------------------------- (b) large shake
     pan = np.degrees(np.arctan(24.0 / f))
     tilt = np.degrees(np.arctan(18.0 / f))
     later, Hm = turned(ref, K, (tilt, pan, 0.1))
+
+    def fit(a):
+        return estimate_motion(a, K, "rotation", image_size=(w, h), max_shift_px=100)
+
+    def coarse_path():
+        c = coarse_motion(ref, later, stable, K)
+        return fit(match_grid(ref, later, DicParams(search=4, percentile=100.0), mask=stable,
+                              initial=c.predict))
+
+    def dense(levels):
+        return lambda: fit(match_grid(ref, later, DicParams(search=40, percentile=100.0,
+                                                            coarse_levels=levels), mask=stable))
+
+    paths = {"coarse + ±4 px search": coarse_path,
+             "dense ±40 px (half-res search)": dense(1),
+             "dense ±40 px (exhaustive)": dense(0)}
+    b = {"shift_px": None, "paths": {}}
+    for name, fn in paths.items():
+        m, t = best(fn, args.repeat if "exhaustive" not in name else 1)
+        b["shift_px"] = m.shift_px
+        b["paths"][name] = {"seconds": t, "n_used": m.n_used,
+                            "residual_rms_px": m.residual_rms_px,
+                            "motion_error_px": motion_error(m, Hm, w, h)}
+        first = m
+    # the remap pass that follows any of them when the motion varies across a patch
     sp = StabiliseParams(max_shift_px=100)
-    m_coarse, t_c = best(lambda: stabilise_pair(ref, later, K, stable, sp,
-                                                DicParams(search=4)), args.repeat)
-    dense = DicParams(search=40)
-    sp_dense = StabiliseParams(max_shift_px=100, coarse=False)
-    m_dense, t_d = best(lambda: stabilise_pair(ref, later, K, stable, sp_dense, dense),
-                        args.repeat)
-    b = {"shift_px": m_coarse.shift_px,
-         "coarse_path": {"seconds": t_c, "n_used": m_coarse.n_used,
-                         "residual_rms_px": m_coarse.residual_rms_px,
-                         "motion_error_px": motion_error(m_coarse, Hm, w, h)},
-         "dense_40px": {"seconds": t_d, "n_used": m_dense.n_used,
-                        "residual_rms_px": m_dense.residual_rms_px,
-                        "motion_error_px": motion_error(m_dense, Hm, w, h)}}
+    m_full, t_full = best(lambda: stabilise_pair(ref, later, K, stable, sp,
+                                                 DicParams(search=4)), args.repeat)
+    b["with_remap_pass"] = {"seconds": t_full, "residual_rms_px": m_full.residual_rms_px,
+                            "motion_error_px": motion_error(m_full, Hm, w, h),
+                            "variation_half_patch_px": motion_gradient(first, (w, h)) * 20}
     results["large_shake"] = b
     print(f"\n(b) a {b['shift_px']:.1f} px shake (30 px pan/tilt at the centre + 0.1° roll): "
           "anchors + rotation fit")
-    print(f"  {'path':24s} {'seconds':>8s} {'anchors':>8s} {'resid px':>9s} {'err px':>8s}")
-    for k, lab in (("coarse_path", "coarse + ±4 px search"), ("dense_40px", "dense ±40 px")):
-        r = b[k]
-        print(f"  {lab:24s} {r['seconds']:8.2f} {r['n_used']:8d} {r['residual_rms_px']:9.4f} "
+    print(f"  {'path':32s} {'seconds':>8s} {'anchors':>8s} {'resid px':>9s} {'err px':>8s}")
+    for name, r in b["paths"].items():
+        print(f"  {name:32s} {r['seconds']:8.2f} {r['n_used']:8d} {r['residual_rms_px']:9.4f} "
               f"{r['motion_error_px']:8.4f}")
-    print(f"  speed-up {t_d / t_c:.1f}×")
+    r = b["with_remap_pass"]
+    print(f"  {'coarse path + remap pass':32s} {r['seconds']:8.2f} {'':8s} "
+          f"{r['residual_rms_px']:9.4f} {r['motion_error_px']:8.4f}")
+    print(f"  (the motion varies by {r['variation_half_patch_px']:.3f} px across half a patch: "
+          "stabilise_pair remaps the later photo and measures the anchors again)")
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench_stabilise.json").write_text(json.dumps(results, indent=1))

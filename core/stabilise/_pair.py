@@ -14,10 +14,12 @@ from ._models import MODELS, CameraMotion, estimate_motion
 __all__ = ["StabiliseParams", "correlate_stabilised", "motion_gradient", "stabilise_pair"]
 
 #: Variation of the camera's image motion across half a patch (px) above which the later photo
-#: is remapped into the reference geometry before measuring (see :func:`stabilise_pair`). On
-#: the synthetic turning camera the anchors' bias is ≈ 5 % of this variation: 0.05 px keeps it
-#: near 0.0025 px.
-WARP_VARIATION_PX = 0.05
+#: is remapped into the reference geometry before measuring (see :func:`stabilise_pair`). The
+#: anchors' bias is 5–10 % of this variation on a patchy (smooth, band-limited) texture and
+#: much less on a white-ish one, while the remap adds its own interpolation error (~0.003 px):
+#: at 0.15 px it cut the residual 7× on the first (tests/stabilise), at 0.12 px it left the
+#: 18 MP 1/f pair as it was (benchmarks/bench_stabilise.py).
+WARP_VARIATION_PX = 0.1
 
 
 @dataclass(frozen=True)
@@ -47,8 +49,8 @@ class StabiliseParams:
         resampling), as a second pass. A translation-only patch match measures a non-uniform
         image motion at the texture's centre of weight in the patch, not at its centre: a
         turn of a wide-angle camera by a few tenths of a degree makes the motion vary by
-        a few tenths of a px across a patch and biases the anchors by ≈ 5 % of that. ``auto``
-        remaps when the variation across half a patch exceeds 0.05 px.
+        a few tenths of a px across a patch and biases the anchors by 5–10 % of that. ``auto``
+        remaps when the variation across half a patch exceeds 0.1 px.
     """
 
     model: str = "rotation"
