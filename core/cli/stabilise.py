@@ -19,10 +19,13 @@ NAME = "stabilise"
 PHOTO_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff")
 
 
+#: :data:`diphorm.core.stabilise.MODELS`, repeated so that building the parser imports nothing
+#: heavy (tests/stabilise checks they agree).
+MODELS = ("rotation", "homography", "similarity", "translation")
+
+
 def add_motion_options(p, with_stable_mask: bool = True) -> None:
     """The options shared by ``dic`` and ``stabilise``: camera, model, limits."""
-    from ..stabilise import MODELS
-
     if with_stable_mask:
         p.add_argument("--stable-mask", metavar="MASK",
                        help="stable-anchor image (bedrock, walls), same size as REF, non-zero = "

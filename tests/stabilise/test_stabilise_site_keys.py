@@ -12,6 +12,15 @@ def test_every_site_key_is_a_setting():
     assert set(STABILISE_KEYS) == fields
 
 
+def test_cli_and_site_know_the_same_models():
+    from diphorm.core.cli.stabilise import MODELS as CLI_MODELS
+    from diphorm.core.stabilise import MODELS
+
+    assert CLI_MODELS == MODELS
+    assert STABILISE_KEYS["model"][1]("rotation") and not STABILISE_KEYS["model"][1]("rigid")
+    assert all(STABILISE_KEYS["model"][1](m) for m in MODELS)
+
+
 def test_site_table_splits_into_fit_and_drift_settings():
     table = {"model": "homography", "max_shift_px": 4.0, "drift_deg_per_day": 0.02,
              "coarse": False}
