@@ -277,8 +277,11 @@ def stabilised_match_files(ref_path, later_path, dic_params, stable_mask_path, m
                          f"{Path(ref_path).name} is {ref.shape[1]}×{ref.shape[0]} px")
     stable = _read_mask(stable_mask_path, ref.shape, "stable mask")
     aoi = _read_mask(mask_path, ref.shape, "mask")
-    motion = stabilise_pair(ref, later, camera, stable, sp, dic_params,
+    def part(lo, hi):  # anchors 0–30 %, AOI 30–100 % of the progress
+        return None if progress is None else (lambda pct: progress(lo + (hi - lo) * pct / 100))
+
+    motion = stabilise_pair(ref, later, camera, stable, sp, dic_params, progress=part(0, 30),
                             is_cancelled=is_cancelled)
     result = correlate_stabilised(ref, later, motion, dic_params, aoi, warp=sp.warp,
-                                  progress=progress, is_cancelled=is_cancelled)
+                                  progress=part(30, 100), is_cancelled=is_cancelled)
     return result, motion
