@@ -423,6 +423,9 @@ def estimate_motion(anchors, K: np.ndarray | None = None, model: str = "rotation
         warnings.append(f"{n - int(inl.sum())} of {n} stable anchors ({100 * frac:.0f} %) do not "
                         f"follow the {model} model (limit {100 * rejected_max_fraction:.0f} %):"
                         " part of the 'stable' ground moved, or the camera position changed")
+    if model != "rotation" and len(warnings) > (motion.shift_px > max_shift_px):
+        warnings[-1] += (f"; or the {model} model cannot describe this motion (a turning "
+                         "camera): use the rotation model with the camera")
     motion.warnings = warnings
     motion.recalibrate = bool(warnings)
     return motion
