@@ -230,3 +230,13 @@ def test_rotation_needs_k_and_enough_anchors(rng):
         estimate_motion(a, None, "homography")
     with pytest.raises(InputError, match="unknown motion model"):
         estimate_motion(a, K, "affine")
+
+
+def test_translation_misfit_suggests_the_rotation_model(rng):
+    # a 0.3° roll seen through the translation model: residuals of ~1 px at the edges, far
+    # beyond residual_max_px; the warning says the model may be the cause
+    x, y = grid()
+    a = nodes_from(K @ rotation(0.0, 0.0, 0.3) @ np.linalg.inv(K), x, y, 0.01, rng)
+    m = estimate_motion(a, None, "translation")
+    assert m.recalibrate and "use the rotation model" in m.warnings[-1]
+    assert not estimate_motion(a, K, "rotation").recalibrate
