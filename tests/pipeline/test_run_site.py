@@ -215,3 +215,33 @@ def test_two_cameras_are_processed_independently_and_tagged(site_copy, capsys):
     assert per_cam["cam1"] == per_cam["cam2"] > 0
     # the same photos under another camera id give the same numbers
     assert a == b
+
+
+def test_evaluate_and_export_read_the_run(site_copy, capsys):
+    """After a run: evaluate reports every RTS target and ROI against the truth; export writes
+    the products of the record from the store (the run wrote them too)."""
+    _run_cli(site_copy, "--pairing", "reference")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    products = s["cameras"]["cam1"]["products"]
+    assert {"map_raster", "arrows", "series", "report_pdf"} <= set(products)
+    assert main(["evaluate", str(site_copy), "--json"]) == 0
+    ev = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(ev) >= {"targets", "rois", "stable_mm", "stable_px"}
+    measured = [t for t in ev["targets"].values() if "rmse_mm" in t]
+    assert measured and all(t["gsd_mm"] > 0 and t["n"] >= 1 for t in measured)
+    # the synthetic site holds its stable ROI out of the motion fit: the control zone exists
+    assert ev["stable_px"] is not None
+    # export on its own, a sub-period, a few products
+    out = site_copy / "exported"
+    assert main(["export", str(site_copy), "--what", "arrows,series", "--out", str(out),
+                 "--json"]) == 0
+    ex = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    gpd = pytest.importorskip("geopandas")
+    arrows = gpd.read_file(ex["products"]["cam1"]["arrows"])
+    assert arrows.crs.to_epsg() == 32633 and len(arrows) > 0
+    # a site without truth cannot be evaluated: a user error naming the file
+    toml = site_copy / "site.toml"
+    text = toml.read_text()
+    toml.write_text(text[: text.index("[truth]")] + text[text.index("[generator]"):])
+    assert main(["evaluate", str(site_copy)]) == 2
+    assert "[truth]" in capsys.readouterr().err
