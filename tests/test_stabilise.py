@@ -101,7 +101,7 @@ def test_cli_stable_mask_on_texture_less_anchors_fails_cleanly(tmp_path, capsys)
     ref[:, :60] = 128.0  # the "stable" area is a blank wall: nothing to correlate
     cv2.imwrite(str(tmp_path / "ref.png"), np.clip(ref, 0, 255).astype(np.uint8))
     stable = np.zeros((120, 160), np.uint8)
-    stable[:, :60] = 255
+    stable[:, :45] = 255  # anchor patches (21 px) centred here lie on the wall only
     cv2.imwrite(str(tmp_path / "stable.png"), stable)
     rc = main(["dic", str(tmp_path / "ref.png"), str(tmp_path / "ref.png"), "--patch", "21",
                "--spacing", "20", "--search", "3", "--stable-mask", str(tmp_path / "stable.png"),

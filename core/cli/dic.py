@@ -48,8 +48,8 @@ def register(subparsers, common) -> None:
     p.add_argument("--ncc-min", type=float, default=d.ncc_min,
                    help=f"minimum NCC of an ok node (default {d.ncc_min})")
     p.add_argument("--percentile", type=float, default=d.percentile,
-                   help=f"modulus percentile above which a node is flagged; 100 = off "
-                        f"(default {d.percentile})")
+                   help=f"the paper's global filter: modulus percentile above which a node is "
+                        f"flagged 'percentile' (paper: 99); 100 = off (default {d.percentile:g})")
     p.add_argument("--refine", choices=REFINE_METHODS, default=d.refine,
                    help=f"sub-pixel refinement (default {d.refine})")
     p.add_argument("--shape", choices=SHAPES, default=d.shape,

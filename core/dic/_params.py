@@ -39,9 +39,12 @@ class DicParams:
         Nodes whose zero-normalised cross-correlation (after refinement) is below this get the
         status ``low_ncc``. Dimensionless, in [-1, 1]. Default 0.70 (paper §3.3).
     percentile : float
-        Nodes with status ``ok`` whose displacement modulus ``hypot(u, v)`` is above this
-        percentile of the ``ok`` moduli get the status ``percentile``. In (0, 100]; 100 turns the
-        filter off. Default 99 (paper §3.3).
+        The paper's global filter (§3.3, there 99): nodes with status ``ok`` whose
+        displacement modulus ``hypot(u, v)`` is above this percentile of the ``ok`` moduli get
+        the status ``percentile``. In (0, 100]; 100 turns the filter off. Default 100 (off):
+        on the synthetic site it removes the fastest real motion — 8 % of the truly fastest
+        nodes — while catching a quarter of the wrong vectors; the median test does better on
+        both counts (docs/dic.md).
     refine : {"icgn", "parabola"}
         Sub-pixel refinement. ``"icgn"``: inverse-compositional Gauss–Newton on the zero-
         normalised SSD of the patch (translation warp) with B-spline interpolation of the
@@ -102,7 +105,8 @@ class DicParams:
         Normalised median test (Westerweel & Scarano 2005): an ok node whose displacement
         differs from the median of its 8 grid neighbours by more than this many times their
         median spread (+ ``median_eps_px``) gets the status ``outlier``. 0 turns it off.
-        Default 0 (see docs/dic.md for the measurement behind the defaults).
+        Default 2 (the authors' value; on the synthetic site it keeps 96 % of the truly
+        fastest nodes and catches 69 % of the wrong vectors, docs/dic.md).
     median_eps_px : float
         The ε of the median test, px: the spread accepted as noise when the neighbours agree
         exactly. Default 0.1.
@@ -120,7 +124,7 @@ class DicParams:
     spacing: int = 40
     search: int = 16
     ncc_min: float = 0.70
-    percentile: float = 99.0
+    percentile: float = 100.0
     refine: str = "icgn"
     texture_min: float = 2.0
     margin: int = 0
@@ -134,7 +138,7 @@ class DicParams:
     block: int = 128
     shape: str = "translation"
     affine_min_px: float = 0.05
-    median_threshold: float = 0.0
+    median_threshold: float = 2.0
     median_eps_px: float = 0.1
     similarity: str = "ncc"
 
