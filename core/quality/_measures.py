@@ -29,6 +29,10 @@ ncc_stable, ncc_aoi  the same on the stable (anchor) patches only, on the AOI pa
 contrast_ratio       contrast / the reference's contrast
 sharpness_ratio      sharpness / the reference's sharpness
 saturation_ratio     saturation / the reference's (NaN when the reference is grey)
+haze_excess          (haze − the reference's) / (1 − the reference's): how far the photo went
+                     from the reference toward pure airlight (0 clear, 1 nothing but fog)
+spread_ratio         haze_spread / the reference's
+streaks_ratio        streaks / the reference's
 shadow               lighting change against the reference: (95th − 5th percentile) of the
                      log ratio of the two photos smoothed over 1 % of the width; shadows that
                      moved since the reference raise it (the same shadows do not: they do
@@ -36,6 +40,7 @@ shadow               lighting change against the reference: (95th − 5th percen
 obstruction          fraction of 32-px blocks that lost their texture (< 0.4 × the median
                      loss) and darkened against the reference: an object in front of the lens
 shift_px             the coarse global shift found (px of the working copy)
+reference_brightness the reference photo's brightness (for the darkness rule)
 ===================  ========================================================================
 
 Full resolution is not needed by any of them: softness finer than one working pixel
@@ -239,7 +244,8 @@ def reference_measures(im: WorkImage, ref: WorkImage | None, own: dict,
 
     nan = float("nan")
     keys = ("ncc_share", "ncc_stable", "ncc_aoi", "contrast_ratio", "sharpness_ratio",
-            "saturation_ratio", "shadow", "obstruction", "shift_px")
+            "saturation_ratio", "haze_excess", "spread_ratio", "streaks_ratio", "shadow",
+            "obstruction", "shift_px", "reference_brightness")
     if ref is None or ref.grey.shape != im.grey.shape:
         return dict.fromkeys(keys, nan)
     g, rg, R = im.grey, ref.grey, im.region
@@ -256,10 +262,14 @@ def reference_measures(im: WorkImage, ref: WorkImage | None, own: dict,
     for key in ("stable", "aoi"):
         p = parts.get(key)
         out[f"ncc_{key}"] = (p[0] / p[1]) if p and p[1] else nan
+    out["reference_brightness"] = ref_own["brightness"]
     out["contrast_ratio"] = own["contrast"] / max(ref_own["contrast"], 1e-4)
     out["sharpness_ratio"] = own["sharpness"] / max(ref_own["sharpness"], 1e-4)
     out["saturation_ratio"] = (own["saturation"] / ref_own["saturation"]
                                if ref_own["saturation"] >= 0.02 else nan)
+    out["haze_excess"] = ((own["haze"] - ref_own["haze"]) / max(1.0 - ref_own["haze"], 0.05))
+    out["spread_ratio"] = own["haze_spread"] / max(ref_own["haze_spread"], 1e-3)
+    out["streaks_ratio"] = own["streaks"] / max(ref_own["streaks"], 1e-4)
     ga = _aligned(g, shift)
     sigma = max(1.0, g.shape[1] / 100)
     lr = np.log(np.maximum(cv2.GaussianBlur(ga, (0, 0), sigma), 1e-3)

@@ -37,7 +37,8 @@ MODEL_FORMAT = "diphorm-quality-model/1"
 FEATURES = ("brightness", "contrast", "sharpness", "clipped_high", "clipped_low", "glare_clip",
             "haze", "haze_spread", "saturation", "whiteness", "colour_cast", "streaks",
             "ncc_share", "ncc_stable", "ncc_aoi", "contrast_ratio", "sharpness_ratio",
-            "saturation_ratio", "shadow", "obstruction")
+            "saturation_ratio", "haze_excess", "spread_ratio", "streaks_ratio", "shadow",
+            "obstruction")
 MISSING = -1.0
 
 

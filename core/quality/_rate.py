@@ -8,7 +8,7 @@ from typing import Callable
 
 from ..errors import CancelledError, ConfigError
 from ._measures import load_work_image, photo_measures, reference_measures
-from ._rules import Rules, rate_measures
+from ._rules import Rules, is_clear, rate_measures
 
 __all__ = ["rate_site", "rate_photo", "site_rater"]
 
@@ -163,8 +163,7 @@ def rate_site(site, store, force: bool = False,
             own = photo_measures(im)
             if ref is None:
                 probe = dict(own, **reference_measures(im, None, own, None))
-                r, _ = rate_measures(probe, rules)
-                if r >= rules.clear_min_rating:
+                if is_clear(probe, rules):
                     ref, ref_own = im, own
                     own = dict(own, clear=1)
                     ref_name = row["name"]
@@ -174,8 +173,16 @@ def rate_site(site, store, force: bool = False,
             for prow, pim, pown in pending + [(row, im, own)]:
                 finish(prow, pim, pown, ref, ref_own, ref_name)
             pending = []
-        for prow, pim, pown in pending:   # no clear photo at all: rate without NCC
-            finish(prow, pim, pown, None, None, None)
+        if pending:
+            # no photo passed as clear: the most textured one that is not dark is the
+            # reference (a grey camera, or a site whose scene looks hazy to the absolute test)
+            lit = [p for p in pending if p[2]["brightness"] >= rules.dark_brightness_max]
+            if lit:
+                best = max(lit, key=lambda p: p[2]["contrast"] * p[2]["sharpness"])
+                ref, ref_own, ref_name = best[1], best[2], best[0]["name"]
+                best[2]["clear"] = 1
+            for prow, pim, pown in pending:
+                finish(prow, pim, pown, ref, ref_own, ref_name)
     flush()
     progress(100.0)
     out.sort(key=lambda r: (r["camera"], r["time"] or "", r["image"]))

@@ -74,7 +74,7 @@ def compare_with_labels(rated: list[dict], labels: dict) -> dict:
                                  rated=f"{r['rating']} {r['reason']}"))
     return dict(
         photos=n,
-        usable_accuracy=round((uc[0, 0] + uc[1, 1]) / n, 4),
+        usable_accuracy=round(float(uc[0, 0] + uc[1, 1]) / n, 4),
         reason_accuracy_unusable=round(reason_ok / unusable, 4) if unusable else None,
         within_one_usable=round(within / usable, 4) if usable else None,
         labelled_unusable=unusable, labelled_usable=usable,
