@@ -21,13 +21,13 @@ Example
 
 from ._measures import NCC_MIN, load_work_image, photo_measures, reference_measures
 from ._model import FEATURES, TreeClassifier, load_classifier, train_classifier
-from ._rate import rate_photo, rate_site
+from ._rate import rate_folder, rate_photo, rate_site
 from ._report import compare_with_labels, contact_sheet, read_labels
 from ._rules import Rules, explain, rate_measures
 from ._select import DailySelection, Gap, SelectedImage, select_daily, select_photos
 
-__all__ = ["rate_site", "rate_photo", "select_daily", "select_photos", "DailySelection",
-           "SelectedImage", "Gap", "Rules", "rate_measures", "explain", "load_work_image",
-           "photo_measures", "reference_measures", "NCC_MIN", "FEATURES", "TreeClassifier",
-           "load_classifier", "train_classifier", "compare_with_labels", "contact_sheet",
-           "read_labels"]
+__all__ = ["rate_site", "rate_photo", "rate_folder", "select_daily", "select_photos",
+           "DailySelection", "SelectedImage", "Gap", "Rules", "rate_measures", "explain",
+           "load_work_image", "photo_measures", "reference_measures", "NCC_MIN", "FEATURES",
+           "TreeClassifier", "load_classifier", "train_classifier", "compare_with_labels",
+           "contact_sheet", "read_labels"]
