@@ -12,7 +12,10 @@ from .calibrate_camera import CalibrateCameraAlgorithm
 from .coregister_clouds import CoregisterCloudsAlgorithm
 from .image_displacement import ImageDisplacementAlgorithm
 from .import_camera import ImportCameraAlgorithm
+from .ingest_photos import IngestPhotosAlgorithm
 from .project_displacements import ProjectDisplacementsAlgorithm
+from .rate_images import RateImagesAlgorithm
+from .select_daily_images import SelectDailyImagesAlgorithm
 from .undistort_images import UndistortImagesAlgorithm
 
 ICON = str(Path(__file__).resolve().parent.parent / "icon.png")
@@ -40,5 +43,8 @@ class DiphormProvider(QgsProcessingProvider):
             BuildDepthMapAlgorithm(),
             ProjectDisplacementsAlgorithm(),
             CoregisterCloudsAlgorithm(),
+            IngestPhotosAlgorithm(),
+            RateImagesAlgorithm(),
+            SelectDailyImagesAlgorithm(),
         ):
             self.addAlgorithm(alg)

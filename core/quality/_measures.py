@@ -1,7 +1,8 @@
 """Explainable image-quality measures of one photo, at reduced resolution (paper §2.2).
 
-Every measure is computed on a working copy ``work_px`` wide (default 800 px; a JPEG is
-decoded at 1/2, 1/4 or 1/8 scale by libjpeg where that is still wider, then resized), on the
+Every measure is computed on a working copy at most ``work_px`` wide (default 800 px; a JPEG
+is decoded at 1/2, 1/4 or 1/8 scale by libjpeg where that is still wider, then resized; a
+smaller photo is used as it is), on the
 camera's AOI and stable masks together (the whole frame where the site has none). Grey
 levels are in [0, 1].
 
@@ -130,10 +131,9 @@ def load_work_image(source, masks: dict | None = None, work_px: int = 800) -> Wo
     if img.ndim == 2:
         img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
     h, w = img.shape[:2]
-    if w != work_px:
+    if w > work_px:         # never upsampled: a smaller photo is measured as it is
         size = (work_px, max(1, int(round(h * work_px / w))))
-        img = cv2.resize(img, size, interpolation=cv2.INTER_AREA if w > work_px
-                         else cv2.INTER_LINEAR)
+        img = cv2.resize(img, size, interpolation=cv2.INTER_AREA)
     scale = 1.0 / (65535.0 if img.dtype == np.uint16 else 255.0)
     bgr = img.astype(np.float32) * scale
     grey = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)

@@ -250,10 +250,9 @@ def rate_folder(folder, pattern: str = "*.jpg", masks: dict | None = None,
         progress(100.0 * len(out) / len(items))
 
     ref = None if reference is None else (Path(reference).name, Path(reference))
-    rate_sequence(items, masks, work_px, rules, lambda m, im=None: (*rate_measures(m, rules),
-                                                                    "rules"),
-                  reference=ref, is_cancelled=is_cancelled, on_rated=on_rated,
-                  name=lambda k: k[1].name)
+    rate_sequence([(item, item[1]) for item in items], masks, work_px, rules,
+                  lambda m, im=None: (*rate_measures(m, rules), "rules"), reference=ref,
+                  is_cancelled=is_cancelled, on_rated=on_rated, name=lambda k: k[1].name)
     progress(100.0)
     order = {p.name: i for i, (_, p) in enumerate(items)}
     out.sort(key=lambda r: order[r["image"]])
