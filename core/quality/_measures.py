@@ -50,6 +50,7 @@ Full resolution is not needed by any of them: softness finer than one working pi
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,6 +96,11 @@ def _decode_reduced(data: np.ndarray, full_w: int, work_px: int):
 def _mask_at(path, shape) -> np.ndarray | None:
     if path is None:
         return None
+    return _mask_cached(str(path), tuple(shape), Path(path).stat().st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=16)
+def _mask_cached(path: str, shape: tuple, mtime_ns: int) -> np.ndarray:
     import cv2
 
     m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
@@ -192,37 +198,59 @@ def photo_measures(im: WorkImage) -> dict:
 
 
 def _global_shift(g: np.ndarray, ref: np.ndarray) -> tuple[float, float]:
+    """Coarse global shift (x, y) of ``g`` against ``ref``, px: phase correlation at half
+    resolution (the ± SEARCH_PX patch search absorbs the rounding)."""
     import cv2
 
-    win = cv2.createHanningWindow((g.shape[1], g.shape[0]), cv2.CV_32F)
-    (dx, dy), _ = cv2.phaseCorrelate(ref.astype(np.float32), g.astype(np.float32), win)
-    return float(dx), float(dy)
+    a = cv2.resize(ref, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
+    b = cv2.resize(g, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
+    win = cv2.createHanningWindow((a.shape[1], a.shape[0]), cv2.CV_32F)
+    (dx, dy), _ = cv2.phaseCorrelate(a.astype(np.float32), b.astype(np.float32), win)
+    return 2.0 * float(dx), 2.0 * float(dy)
 
 
-def _patch_ncc(g, ref, mask, shift) -> tuple[int, int]:
-    """(patches with NCC ≥ NCC_MIN, textured patches) of ``mask`` (None → whole frame)."""
-    import cv2
+def _patch_ncc(g, ref, masks, shift) -> list[tuple[int, int]]:
+    """Per mask: (patches with NCC ≥ NCC_MIN, textured patches).
 
-    H, W = g.shape
+    Patches are the ``PATCH_PX`` blocks of the reference grid that lie ≥ 50 % in the mask and
+    have texture (std ≥ 0.01); each is compared with the photo at the global shift ± SEARCH_PX
+    (best NCC over the offsets), all patches at once by block sums.
+    """
     P, S = PATCH_PX, SEARCH_PX
+    H, W = g.shape
     dx, dy = int(round(shift[0])), int(round(shift[1]))
-    good = total = 0
-    for r0 in range(S + max(0, -dy), H - P - S - max(0, dy), P):
-        for c0 in range(S + max(0, -dx), W - P - S - max(0, dx), P):
-            if mask is not None and mask[r0:r0 + P, c0:c0 + P].mean() < 0.5:
-                continue
-            tpl = ref[r0:r0 + P, c0:c0 + P]
-            if tpl.std() < 0.01:          # no texture in the reference: not a test
-                continue
-            total += 1
-            r1, c1 = r0 + dy - S, c0 + dx - S
-            win = g[r1:r1 + P + 2 * S, c1:c1 + P + 2 * S]
-            if win.std() < 1e-4:
-                continue
-            res = cv2.matchTemplate(win, tpl, cv2.TM_CCOEFF_NORMED)
-            if float(res.max()) >= NCC_MIN:
-                good += 1
-    return good, total
+    m = S + max(abs(dx), abs(dy))          # margin so every shifted block stays inside
+    r0 = -(-m // P) * P
+    nr, nc = (H - r0 - m) // P, (W - r0 - m) // P
+    if nr <= 0 or nc <= 0:
+        return [(0, 0) for _ in masks]
+    h, w = nr * P, nc * P
+
+    def blocks(a):
+        return a.reshape(nr, P, nc, P)
+
+    t = blocks(ref[r0:r0 + h, r0:r0 + w]).astype(np.float64)
+    t_mean = t.mean(axis=(1, 3))
+    t_c = t - t_mean[:, None, :, None]
+    t_std = np.sqrt((t_c ** 2).mean(axis=(1, 3)))
+    best = np.full((nr, nc), -1.0)
+    for a in range(-S, S + 1):
+        for b in range(-S, S + 1):
+            y, x = r0 + dy + a, r0 + dx + b
+            q = blocks(g[y:y + h, x:x + w]).astype(np.float64)
+            q_mean = q.mean(axis=(1, 3))
+            q_std = np.sqrt(np.maximum((q ** 2).mean(axis=(1, 3)) - q_mean ** 2, 0))
+            cov = (t_c * q).mean(axis=(1, 3))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ncc = np.where(q_std > 1e-4, cov / (t_std * q_std), -1.0)
+            best = np.maximum(best, ncc)
+    textured = t_std >= 0.01
+    out = []
+    for mask in masks:
+        inside = textured if mask is None else textured & (
+            blocks(mask[r0:r0 + h, r0:r0 + w]).mean(axis=(1, 3)) >= 0.5)
+        out.append((int(np.sum(inside & (best >= NCC_MIN))), int(inside.sum())))
+    return out
 
 
 def _aligned(g: np.ndarray, shift) -> np.ndarray:
@@ -250,12 +278,10 @@ def reference_measures(im: WorkImage, ref: WorkImage | None, own: dict,
         return dict.fromkeys(keys, nan)
     g, rg, R = im.grey, ref.grey, im.region
     shift = _global_shift(g, rg)
-    parts = {}
-    for key, mask in (("stable", im.stable), ("aoi", im.aoi)):
-        if mask is not None:
-            parts[key] = _patch_ncc(g, rg, mask, shift)
-    if not parts:
-        parts["all"] = _patch_ncc(g, rg, None, shift)
+    named = [(k, mk) for k, mk in (("stable", im.stable), ("aoi", im.aoi)) if mk is not None]
+    named = named or [("all", None)]
+    counts = _patch_ncc(g, rg, [mk for _, mk in named], shift)
+    parts = {k: c for (k, _), c in zip(named, counts)}
     good = sum(p[0] for p in parts.values())
     total = sum(p[1] for p in parts.values())
     out = dict(ncc_share=good / total if total else nan)

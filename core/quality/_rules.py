@@ -32,13 +32,14 @@ rain            ``sharpness_ratio < rain_sharpness_max`` (0.68), ``haze_excess �
                 reference; the reason is the rule above whose measure came closest
 ==============  ===========================================================================
 
-Otherwise the photo is **usable (2–5)**, graded down by (the lowest wins, ties by this order):
+Otherwise the photo is **usable (2–5)**, graded down by (the lowest wins; at an equal rating
+the first of this list names the reason):
 
 * shadow: ``shadow ≥ shadow_large_min`` (0.36) → 2; ``≥ shadow_slight_min`` (0.30) → 3;
-* haze: ``haze_excess ≥ haze_strong_min`` (0.55) → 3; ``≥ haze_light_min`` (0.25) → 4;
 * blur (softness against the reference): ``sharpness_ratio < blur_severe_max`` (0.45) → 2;
-  ``< blur_strong_max`` (0.75) → 3; ``< blur_light_max`` (0.88) → 4 (at an equal rating blur
-  is named before haze: a defocus also lifts the dark channel of a fine texture);
+  ``< blur_strong_max`` (0.75) → 3; ``< blur_light_max`` (0.88) → 4 (named before haze: a
+  defocus also lifts the dark channel of a fine texture);
+* haze: ``haze_excess ≥ haze_strong_min`` (0.55) → 3; ``≥ haze_light_min`` (0.25) → 4;
 * glare (weak): ``haze_excess ≥ glare_weak_min`` (0.08) with the colours kept → 4;
 
 and 5 (``ok``) when nothing applies. A measure that is NaN (no reference photo yet, a grey
@@ -46,10 +47,10 @@ camera without saturation) never triggers its rule. Before the camera has a refe
 photo is *clear* (and becomes the reference) when no rule applies and ``haze <
 clear_haze_max`` (0.72, the one absolute haze threshold).
 
-The defaults were calibrated on a synthetic site (``diphorm sample --size small --seed 1``,
-120 photos) by reading the measures per label, with the margins on both sides of each
-threshold as wide as the data allowed; they were checked on another seed and on real
-photographs degraded by fog, darkness, blur and glare models (tests/quality).
+The defaults were calibrated on two synthetic sites (``diphorm sample --size small --seed 1``
+and ``--seed 2``, 120 photos each) by reading the measures per label, with the margins on both
+sides of each threshold as wide as the data allowed; they were checked on a third seed (4) and
+on real photographs degraded by fog, darkness, blur and glare models (tests/quality).
 """
 
 from __future__ import annotations
