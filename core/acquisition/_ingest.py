@@ -96,7 +96,7 @@ def ingest_site(site, store, progress: Callable[[float], None] | None = None,
         images_dir = Path(cam.images)
         quarantine_dir = site.root / "quarantine" / cam.id
         try:
-            source = open_source(src)
+            source = open_source(src, site.root)
         except DiphormError as exc:
             report.errors.append(dict(camera=cam.id, source=src.type, error=str(exc)))
             log.error("%s", exc)

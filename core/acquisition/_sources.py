@@ -55,9 +55,17 @@ def ftp_credentials(src) -> tuple[str, str]:
 class FolderSource:
     """Photos that appear in a local folder (not recursive)."""
 
-    def __init__(self, src):
+    def __init__(self, src, root=None):
         self.src = src
-        self.label = f"folder {src.path}"
+        path = Path(src.path)
+        if root is not None:
+            # relative to the site when inside it: the catalogue does not change with the
+            # site's location
+            try:
+                path = path.resolve().relative_to(Path(root).resolve())
+            except ValueError:
+                pass
+        self.label = f"folder {path.as_posix()}"
 
     def listing(self) -> list[tuple[str, int | None]]:
         folder = Path(self.src.path)
@@ -217,6 +225,6 @@ class FtpSource:
         self._drop()
 
 
-def open_source(src):
-    """The source object of a ``[[sources]]`` entry."""
-    return FolderSource(src) if src.type == "folder" else FtpSource(src)
+def open_source(src, root=None):
+    """The source object of a ``[[sources]]`` entry (``root``: the site folder)."""
+    return FolderSource(src, root) if src.type == "folder" else FtpSource(src)

@@ -5,8 +5,9 @@ ranked by rating (best first); among equal ratings the one taken at the time of 
 clock) closest to the previous selected photo's wins — the paper's rule: the same light from
 day to day — then the earlier one. The first selected day has no previous photo: the camera's
 reference time of day (``reference_tod``) is used when given, else the earlier photo wins. With
-``per_day`` > 1 the next best follow (ranks 2, 3…). A day with photos but none usable is a
-*gap* with the count of its photos' reasons; the sequence continues on the next usable day.
+``per_day`` > 1 the next best follow; ranks count from 0 (the day's photo). A day with photos
+but none usable is a *gap* with the count of its photos' reasons; the sequence continues on the
+next usable day.
 """
 
 from __future__ import annotations
@@ -111,7 +112,7 @@ def select_photos(photos: list[dict], tz, min_rating: int = 2, per_day: int = 1,
                         p["time_utc"], p["name"])
 
             ranked = sorted(usable, key=key)[:per_day]
-            for rank, p in enumerate(ranked, start=1):
+            for rank, p in enumerate(ranked):
                 out.selected.append(SelectedImage(
                     camera=cam, day=day, rank=rank, image=p["name"], image_id=p["image_id"],
                     rating=int(p["rating"]), time_utc=p["time_utc"], path=p["path"],

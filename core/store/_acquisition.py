@@ -12,7 +12,7 @@ Tables (issue 8; times are ISO-8601 UTC text ``YYYY-MM-DDTHH:MM:SSZ``, local day
     The quality rating 1–5 of an ingested photo, its reason, the method (``rules``,
     ``model``, ``onnx``) and the measures (JSON) it was decided on.
 ``selections``
-    The photos kept per camera and local day (``rank`` 1 = best).
+    The photos kept per camera and local day (``rank`` 0 = the day's photo, 1 the next best…).
 ``gaps``
     Camera-days with photos but none usable, with the count of each reason (JSON).
 
@@ -32,7 +32,7 @@ _TABLES = (
     ("images", "Photo catalogue: camera, name, capture time (UTC), local day, size, SHA-256, "
                "source, status (ok/quarantined) and reason"),
     ("ratings", "Quality rating 1-5 of each photo with its reason, method and measures"),
-    ("selections", "Photos selected per camera and local day (rank 1 = best)"),
+    ("selections", "Photos selected per camera and local day (rank 0 = best)"),
     ("gaps", "Camera-days without a usable photo, with the reasons of their photos"),
 )
 

@@ -61,6 +61,7 @@ def test_bad_photos_are_quarantined_and_the_day_goes_on(make_site):
     assert rows["CAM1_20231030_103000.jpg"]["local_day"] == "2023-10-30"
     assert rows["CAM1_20231030_163000.jpg"]["time_source"] == "name"
     assert rows["CAM1_20231030_103000.jpg"]["width"] == W
+    assert rows["CAM1_20231030_103000.jpg"]["source"] == "folder incoming/cam1"
     assert not list((site.root / "images" / "cam1").glob(".*"))      # no temporary left
 
 

@@ -98,7 +98,7 @@ def test_ingest_rate_select(run_alg, site, tmp_path):
                                                 "GAPS": str(tmp_path / "gaps.gpkg")})
     assert (res["SELECTED"], res["GAP_DAYS"]) == (2, 1)
     _, sel = _features(res["OUTPUT"])
-    assert sorted((r["day"], r["rank"]) for r in sel) == [("2023-10-30", 1), ("2023-11-01", 1)]
+    assert sorted((r["day"], r["rank"]) for r in sel) == [("2023-10-30", 0), ("2023-11-01", 0)]
     _, gaps = _features(res["GAPS"])
     assert gaps[0]["day"] == "2023-10-31" and json.loads(gaps[0]["reasons"]) == {"fog": 1}
 

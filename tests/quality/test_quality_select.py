@@ -85,7 +85,7 @@ def test_selection(case):
     assert [(s.camera, s.day, s.image) for s in sel.selected] == c["selected"]
     assert [(g.camera, g.day, g.reasons) for g in sel.gaps] == c["gaps"]
     assert [s.rank for s in sel.selected] == (
-        [1, 2] if c.get("per_day") == 2 else [1] * len(c["selected"]))
+        [0, 1] if c.get("per_day") == 2 else [0] * len(c["selected"]))
     # deterministic: the same input in another order gives the same rows
     again = select_photos(list(reversed(c["photos"])), ROME,
                           min_rating=c.get("min_rating", 2), per_day=c.get("per_day", 1))
