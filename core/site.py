@@ -58,7 +58,7 @@ QUALITY_KEYS = {
 AFTER_DOWNLOAD = ("keep", "delete", "move")
 SOURCE_KEYS = {"camera", "type", "path", "host", "remote_dir", "pattern", "time_pattern",
                "port", "tls", "passive", "after_download", "move_to", "retries", "timeout_s",
-               "backoff_s", "env"}
+               "backoff_s", "env", "tls_ca"}
 STABILISE_KEYS = {
     "max_shift_px": _POS_NUM,
     "model": ((str,), lambda v: v in ("rigid", "similarity", "translation"),
@@ -111,6 +111,8 @@ class SourceEntry:
     backoff_s: float = 2.0
     #: prefix of the credential variables ``<env>_USER`` and ``<env>_PASSWORD``
     env: str = "DIPHORM_FTP"
+    #: certificate (PEM) to trust for FTPS besides the system's CAs (a camera's own)
+    tls_ca: Path | None = None
 
 
 @dataclass
@@ -422,7 +424,8 @@ def load_site(path, check_files: bool = True) -> Site:
             tls=ck.typed(s, "tls", (bool,), w, required=False, default=False),
             passive=ck.typed(s, "passive", (bool,), w, required=False, default=True),
             after_download=after, move_to=move_to, retries=retries, timeout_s=float(timeout),
-            backoff_s=float(backoff), env=env))
+            backoff_s=float(backoff), env=env,
+            tls_ca=ck.path_key(s, "tls_ca", w, required=False)))
 
     surfaces, sids = [], set()
     for i, s in enumerate(ck.typed(doc, "surfaces", (list,), "", required=False, default=[])):

@@ -118,8 +118,14 @@ class FtpSource:
         import ftplib
 
         src = self.src
-        ftp = ftplib.FTP_TLS(timeout=src.timeout_s) if src.tls else ftplib.FTP(
-            timeout=src.timeout_s)
+        if src.tls:
+            import ssl
+
+            # verify the server (system CAs, plus the camera's own certificate if given)
+            ctx = ssl.create_default_context(cafile=str(src.tls_ca) if src.tls_ca else None)
+            ftp = ftplib.FTP_TLS(context=ctx, timeout=src.timeout_s)
+        else:
+            ftp = ftplib.FTP(timeout=src.timeout_s)
         ftp.connect(src.host, src.port)
         ftp.login(self.user, self._password)
         if src.tls:
@@ -155,6 +161,10 @@ class FtpSource:
                                         f"{self.user!r} ({msg}); check {src.env}_USER/"
                                         f"{src.env}_PASSWORD or ~/.netrc") from None
                 raise TransferError(f"{self.label}: {what}: {msg}") from None
+            except ssl_errors() as exc:
+                self._drop()
+                raise TransferError(f"{self.label}: TLS failed ({self._scrub(exc)}); check "
+                                    f"the server certificate or the source's tls_ca") from None
             except (OSError, EOFError, ftplib.error_temp, ftplib.error_reply,
                     ftplib.error_proto) as exc:
                 self._drop()
@@ -223,6 +233,13 @@ class FtpSource:
             except Exception:  # noqa: BLE001 - the server may already be gone
                 pass
         self._drop()
+
+
+def ssl_errors() -> tuple:
+    """Certificate errors: permanent, not retried (a retry cannot make a certificate valid)."""
+    import ssl
+
+    return (ssl.SSLCertVerificationError,)
 
 
 def open_source(src, root=None):

@@ -74,10 +74,17 @@ def _free_port() -> int:
 
 
 class Server:
-    def __init__(self, home, port):
+    def __init__(self, home, port, certfile=None):
         auth = DummyAuthorizer()
         auth.add_user("cam", PASSWORD, str(home), perm="elradfmw")
-        handler = type("H", (FTPHandler,), {})
+        if certfile is None:
+            handler = type("H", (FTPHandler,), {})
+        else:
+            from pyftpdlib.handlers import TLS_FTPHandler
+
+            handler = type("H", (TLS_FTPHandler,), {})
+            handler.certfile = str(certfile)
+            handler.tls_control_required = handler.tls_data_required = True
         handler.authorizer = auth
         handler.abstracted_fs = FaultyFS
         handler.use_sendfile = False      # reads go through FaultyFS (the cut)
@@ -207,3 +214,48 @@ def test_netrc_credentials_and_delete_after_download(make_site, ftp_home, tmp_pa
     assert [r["name"] for r in rep.new] == ["CAM1_20231030_103000.jpg"]
     assert not (ftp_home / "CAM1_20231030_103000.jpg").exists()
     assert (site.root / "images" / "cam1" / "CAM1_20231030_103000.jpg").is_file()
+
+
+def _self_signed(tmp_path):
+    import shutil
+    import subprocess
+
+    if shutil.which("openssl") is None:
+        pytest.skip("the openssl command is needed to make a test certificate")
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout",
+                    str(key), "-out", str(cert), "-days", "1", "-subj", "/CN=127.0.0.1",
+                    "-addext", "subjectAltName=IP:127.0.0.1"], check=True,
+                   capture_output=True)
+    both = tmp_path / "server.pem"
+    both.write_text(key.read_text() + cert.read_text())
+    return cert, both
+
+
+def test_ftps_verifies_the_server_certificate(make_site, ftp_home, tmp_path, monkeypatch):
+    pytest.importorskip("OpenSSL", reason="pyftpdlib's FTPS server needs pyOpenSSL")
+    monkeypatch.setenv("DIPHORM_FTP_USER", "cam")
+    monkeypatch.setenv("DIPHORM_FTP_PASSWORD", PASSWORD)
+    cert, server_pem = _self_signed(tmp_path)
+    (ftp_home / "CAM1_20231030_103000.jpg").write_bytes(
+        jpeg_bytes(dt.datetime(2023, 10, 30, 10, 30)))
+    port = _free_port()
+    server = Server(ftp_home, port, certfile=server_pem)
+    try:
+        # an unknown (self-signed) certificate is refused, once, without retrying
+        site = _ftp_site(make_site, port, "tls = true\n")
+        with open_site_store(site) as store:
+            rep = ingest_site(site, store, now=NOW)
+            assert catalogue(store) == []
+        assert len(rep.errors) == 1 and "TLS failed" in rep.errors[0]["error"]
+        # trusting the camera's certificate: the photo arrives over TLS
+        (site.root / "site.toml").write_text((site.root / "site.toml").read_text().replace(
+            "tls = true", f'tls = true\ntls_ca = "{cert}"'))
+        from diphorm.core.site import load_site
+
+        site = load_site(site.root)
+        with open_site_store(site) as store:
+            rep = ingest_site(site, store, now=NOW)
+    finally:
+        server.stop()
+    assert rep.errors == [] and [r["name"] for r in rep.new] == ["CAM1_20231030_103000.jpg"]
