@@ -153,7 +153,7 @@ def train_classifier(rows: list[dict], n_trees: int = 40, max_depth: int = 8,
     """
     try:
         from sklearn.ensemble import RandomForestClassifier
-        from sklearn.model_selection import StratifiedKFold, cross_val_predict
+        from sklearn.model_selection import KFold, StratifiedKFold, cross_val_predict
     except ImportError:
         raise DependencyError("training a quality classifier needs scikit-learn "
                               "(pip install scikit-learn, or apt install python3-sklearn)"
@@ -173,12 +173,13 @@ def train_classifier(rows: list[dict], n_trees: int = 40, max_depth: int = 8,
                                      random_state=seed, class_weight="balanced")
         counts = np.bincount(idx)
         folds = int(min(5, counts[counts > 0].min()))
-        if folds >= 2:
-            cv = StratifiedKFold(n_splits=folds, shuffle=True, random_state=seed)
-            pred = cross_val_predict(clf, X, idx, cv=cv)
-            preds[name] = np.array(classes, dtype=object)[pred]
-            report[f"{name}_cv_accuracy"] = round(float(np.mean(pred == idx)), 4)
-            report[f"{name}_cv_folds"] = folds
+        # stratified folds when every class has two photos or more, else plain folds
+        cv = (StratifiedKFold(n_splits=folds, shuffle=True, random_state=seed) if folds >= 2
+              else KFold(n_splits=min(5, len(rows)), shuffle=True, random_state=seed))
+        pred = cross_val_predict(clf, X, idx, cv=cv)
+        preds[name] = np.array(classes, dtype=object)[pred]
+        report[f"{name}_cv_accuracy"] = round(float(np.mean(pred == idx)), 4)
+        report[f"{name}_cv_folds"] = cv.get_n_splits()
         clf.fit(X, idx)
         trees = [_export_tree(est, len(classes)) for est in clf.estimators_]
         doc["targets"][name] = dict(classes=[int(c) if name == "rating" else c
