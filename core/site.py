@@ -59,10 +59,21 @@ AFTER_DOWNLOAD = ("keep", "delete", "move")
 SOURCE_KEYS = {"camera", "type", "path", "host", "remote_dir", "pattern", "time_pattern",
                "port", "tls", "passive", "after_download", "move_to", "retries", "timeout_s",
                "backoff_s", "env", "tls_ca"}
-STABILISE_KEYS = {
+_FRACTION = ((int, float), lambda v: 0 < v <= 1, "a number in (0, 1]")
+STABILISE_KEYS = {  # see core/stabilise (StabiliseParams, DriftLimits) and docs/site_toml.md
     "max_shift_px": _POS_NUM,
-    "model": ((str,), lambda v: v in ("rigid", "similarity", "translation"),
-              '"translation", "rigid" or "similarity"'),
+    "model": ((str,), lambda v: v in ("rotation", "homography", "similarity", "translation"),
+              '"rotation", "homography", "similarity" or "translation"'),
+    "residual_max_px": _POS_NUM,
+    "rejected_max_fraction": _FRACTION,
+    "min_anchors": ((int,), lambda v: v >= 3, "an integer ≥ 3"),
+    "coarse": ((bool,), lambda v: True, "true or false"),
+    "weights": ((str,), lambda v: v in ("sigma", "equal"), '"sigma" or "equal"'),
+    "warp": ((str,), lambda v: v in ("auto", "always", "never"), '"auto", "always" or "never"'),
+    "drift_deg_per_day": _POS_NUM,
+    "drift_px_per_day": _POS_NUM,
+    "drift_min_days": _POS_NUM,
+    "drift_confidence": ((int, float), lambda v: 0.5 <= v < 1, "a number in [0.5, 1)"),
 }
 RUN_KEYS = {
     "pairing": ((str,), lambda v: v in ("consecutive", "reference", "network"),
@@ -70,6 +81,8 @@ RUN_KEYS = {
     "k": ((int,), lambda v: 1 <= v <= 30, "an integer 1–30"),
     "restart_m": _POS_NUM,
     "workers": _POS_INT,
+    "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
+        isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
             "targets", "dic", "projection", "quality", "stabilise", "run", "truth", "generator"}

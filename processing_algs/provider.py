@@ -15,7 +15,9 @@ from .import_camera import ImportCameraAlgorithm
 from .ingest_photos import IngestPhotosAlgorithm
 from .project_displacements import ProjectDisplacementsAlgorithm
 from .rate_images import RateImagesAlgorithm
+from .run_monitoring import RunMonitoringAlgorithm
 from .select_daily_images import SelectDailyImagesAlgorithm
+from .stabilise_images import StabiliseImagesAlgorithm
 from .undistort_images import UndistortImagesAlgorithm
 
 ICON = str(Path(__file__).resolve().parent.parent / "icon.png")
@@ -37,6 +39,7 @@ class DiphormProvider(QgsProcessingProvider):
     def loadAlgorithms(self):  # noqa: N802
         for alg in (
             ImageDisplacementAlgorithm(),
+            StabiliseImagesAlgorithm(),
             CalibrateCameraAlgorithm(),
             ImportCameraAlgorithm(),
             UndistortImagesAlgorithm(),
@@ -46,5 +49,6 @@ class DiphormProvider(QgsProcessingProvider):
             IngestPhotosAlgorithm(),
             RateImagesAlgorithm(),
             SelectDailyImagesAlgorithm(),
+            RunMonitoringAlgorithm(),
         ):
             self.addAlgorithm(alg)

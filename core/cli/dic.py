@@ -17,7 +17,7 @@ NAME = "dic"
 
 
 def register(subparsers, common) -> None:
-    from ..dic import REFINE_METHODS, DicParams
+    from ..dic._params import REFINE_METHODS, SHAPES, SIMILARITIES, DicParams
 
     d = DicParams()
     p = subparsers.add_parser(
@@ -27,8 +27,8 @@ def register(subparsers, common) -> None:
             "(zero-normalised cross-correlation + sub-pixel refinement) and write one row per "
             "node: x, y (px, node centre in the reference), u, v (px, along +x right and +y "
             "down), ncc, sigma (1-sigma error estimate, px) and status (ok, low_ncc, "
-            "percentile, masked, edge, no_texture). Example: diphorm dic ref.jpg later.jpg "
-            "--patch 40 --spacing 40 --search 16 --out nodes.gpkg --plot nodes.png"),
+            "percentile, masked, edge, no_texture, outlier). Example: diphorm dic ref.jpg "
+            "later.jpg --patch 40 --spacing 40 --search 16 --out nodes.gpkg --plot nodes.png"),
     )
     p.add_argument("reference", metavar="REF", help="reference photo (8/16-bit, grey or colour)")
     p.add_argument("deformed", metavar="DEF", help="later photo of the same camera, same size")
@@ -39,12 +39,9 @@ def register(subparsers, common) -> None:
                    help=f"search radius, px (default {d.search})")
     p.add_argument("--mask", metavar="MASK",
                    help="area-of-interest image, same size as REF, non-zero = measure")
-    p.add_argument("--stable-mask", metavar="MASK",
-                   help="stable-anchor image (bedrock, walls), same size as REF, non-zero = "
-                        "stable: the camera motion measured there is removed from u, v")
-    p.add_argument("--max-shift", type=float, default=10.0,
-                   help="camera motion (px) above which a 'recalibrate' warning is given "
-                        "(default 10)")
+    from .stabilise import add_motion_options
+
+    add_motion_options(p)  # --stable-mask, --camera, --motion-model, --max-shift
     p.add_argument("--ncc-min", type=float, default=d.ncc_min,
                    help=f"minimum NCC of an ok node (default {d.ncc_min})")
     p.add_argument("--percentile", type=float, default=d.percentile,
@@ -52,6 +49,18 @@ def register(subparsers, common) -> None:
                         f"(default {d.percentile})")
     p.add_argument("--refine", choices=REFINE_METHODS, default=d.refine,
                    help=f"sub-pixel refinement (default {d.refine})")
+    p.add_argument("--shape", choices=SHAPES, default=d.shape,
+                   help="IC-GN shape function: translation, or affine where the displacement "
+                        "changes across a patch (slide rims, scarps); only nodes whose "
+                        f"neighbours show strain are refined that way (default {d.shape})")
+    p.add_argument("--similarity", choices=SIMILARITIES, default=d.similarity,
+                   help="what is correlated: grey levels (ncc), or the band-passed Laplacian of "
+                        "their log (gradient: for photos of other hours, moving shadows, wet "
+                        f"rock) (default {d.similarity})")
+    p.add_argument("--median-threshold", type=float, default=d.median_threshold,
+                   help="normalised median test against the 8 grid neighbours (Westerweel & "
+                        "Scarano 2005): above this a node becomes 'outlier'; 0 = off "
+                        f"(default {d.median_threshold:g})")
     p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--out", required=True, metavar="FILE",
                    help="node table to write: .csv (x,y,u,v,ncc,sigma,status) or .gpkg "
@@ -73,21 +82,21 @@ def run(args):
         raise InputError(f"--plot {args.plot}: use a .png, .jpg, .pdf or .svg file name")
     params = DicParams(patch=args.patch, spacing=args.spacing, search=args.search,
                        ncc_min=args.ncc_min, percentile=args.percentile, refine=args.refine,
-                       workers=args.workers)
-    result = match_files(args.reference, args.deformed, params, mask_path=args.mask,
-                         progress=Progress("dic", quiet=args.quiet or args.json))
+                       workers=args.workers, shape=args.shape, similarity=args.similarity,
+                       median_threshold=args.median_threshold)
+    progress = Progress("dic", quiet=args.quiet or args.json)
     motion = None
-    if args.stable_mask:
+    if args.stable_mask:  # camera motion on the anchors, removed from the AOI's nodes
         import sys
 
-        from ..stabilise import estimate_translation, remove_motion
+        from .stabilise import stabilised_dic
 
-        anchors = match_files(args.reference, args.deformed, params, mask_path=args.stable_mask)
-        motion = estimate_translation(anchors, max_shift_px=args.max_shift)
-        result = remove_motion(result, motion)
-        if motion.recalibrate:
-            print(f"diphorm dic: warning: the camera moved by ({motion.du:.2f}, {motion.dv:.2f})"
-                  f" px, more than {args.max_shift} px: recalibrate it", file=sys.stderr)
+        result, motion = stabilised_dic(args.reference, args.deformed, params, args, progress)
+        for warning in motion.warnings:
+            print(f"diphorm dic: warning: {warning}", file=sys.stderr)
+    else:
+        result = match_files(args.reference, args.deformed, params, mask_path=args.mask,
+                             progress=progress)
     write_nodes(out, result)
     if args.plot:
         from ..io.images import read_image
@@ -103,6 +112,8 @@ def run(args):
         "out": str(out),
         "counts": s["counts"],
     }
+    if "affine" in result.extra:
+        summary["affine_nodes"] = int(result.extra["affine"].sum())
     if args.plot:
         summary["plot"] = str(args.plot)
     if motion is not None:
@@ -112,8 +123,9 @@ def run(args):
             f"{summary['median_ncc'] if summary['median_ncc'] is not None else 'n/a'}; "
             f"{s['seconds']:.2f} s → {out}")
     if motion is not None:
-        text += (f"\ncamera motion removed: ({motion.du:+.3f}, {motion.dv:+.3f}) px ± "
-                 f"{motion.sigma_px:.3f} from {motion.n_anchors} stable anchors")
+        from ..stabilise import describe_motion
+
+        text += "\ncamera motion removed: " + describe_motion(motion)
     return CommandResult(summary=summary, text=text)
 
 

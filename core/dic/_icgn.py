@@ -28,7 +28,7 @@ from numpy.lib.stride_tricks import as_strided, sliding_window_view
 
 from ._interp import bspline_weights, tap_offsets
 
-__all__ = ["icgn_translation"]
+__all__ = ["icgn_affine", "icgn_translation"]
 
 
 def _patches(img: np.ndarray, top: np.ndarray, left: np.ndarray, size: int) -> np.ndarray:
@@ -152,9 +152,22 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
     with np.errstate(divide="ignore", invalid="ignore"):
         ixx, ixy, iyy = hyy / det, -hxy / det, hxx / det
     solvable = np.isfinite(ixx) & (det > 0) & (df > 0)
+    # Unrelated or flat deformed patches give 0/0 and inf along the way (Δg = 0, a diverging
+    # update): those nodes leave the iteration as not converged (status low_ncc or edge), so
+    # the floating-point flags they raise are not errors.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, top,
+                                    left, patch, u0, v0, order, max_iter, tol_px, max_step_px,
+                                    pad, values)
 
-    u = np.asarray(u0, dtype=np.float64).copy()
-    v = np.asarray(v0, dtype=np.float64).copy()
+
+def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, top, left,
+                         patch, u0, v0, order, max_iter, tol_px, max_step_px, pad, values):
+    n = top.size
+    npx = patch * patch
+    u0 = np.asarray(u0, dtype=np.float64)
+    v0 = np.asarray(v0, dtype=np.float64)
+    u, v = u0.copy(), v0.copy()
     ncc = np.full(n, np.nan)
     converged = np.zeros(n, bool)
     last = np.full(n, np.inf)
@@ -175,13 +188,12 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
         sgg = _dots(g, g)
         gbar = sums[:, 0] / npx
         dg = np.sqrt(np.maximum(sgg - npx * gbar * gbar, 0.0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            gain = df[active] / dg
-            # Σ J r with r = gain (g − ḡ) − (f − f̄)
-            bx = gain * (sums[:, 2] - gbar * sj[active, 0]) - sjf[active, 0]
-            by = gain * (sums[:, 3] - gbar * sj[active, 1]) - sjf[active, 1]
-            # ZNCC at the current p (before the update; at convergence |Δp| < tol).
-            ncc[active] = sums[:, 1] / (df[active] * dg)
+        gain = df[active] / dg
+        # Σ J r with r = gain (g − ḡ) − (f − f̄)
+        bx = gain * (sums[:, 2] - gbar * sj[active, 0]) - sjf[active, 0]
+        by = gain * (sums[:, 3] - gbar * sj[active, 1]) - sjf[active, 1]
+        # ZNCC at the current p (before the update; at convergence |Δp| < tol).
+        ncc[active] = sums[:, 1] / (df[active] * dg)
         dpx = ixx[active] * bx + ixy[active] * by
         dpy = ixy[active] * bx + iyy[active] * by
         u[active] -= dpx
@@ -190,10 +202,11 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
         # IC-GN converges linearly here, with a small ratio (≈ 0.03 on natural texture): from
         # two steps, the error left after this one is ≈ ρ/(1 − ρ)·step along it. When that is
         # below tol_px, stop and add it (Aitken), saving the confirming iteration.
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rho = step / last[active]
-        fast = np.isfinite(last[active]) & (rho < 0.25) & (rho * step / (1.0 - rho) < tol_px)
-        extra = np.where(fast, rho / (1.0 - rho), 0.0)
+        rho = step / last[active]
+        fast = np.isfinite(last[active]) & (rho < 0.25)
+        extra = np.where(fast, rho / np.where(fast, 1.0 - rho, 1.0), 0.0)
+        fast &= extra * step < tol_px
+        extra = np.where(fast, extra, 0.0)
         u[active] -= dpx * extra
         v[active] -= dpy * extra
         last[active] = step
@@ -204,9 +217,126 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
         active = active[~done & ~bad]
     # Nodes still iterating at max_iter with a tiny last step converge slowly: keep them.
     converged[active[last[active] < 100 * tol_px]] = True
-    ok = converged & solvable
+    ok = converged & solvable & np.isfinite(ncc)
     # Σ r² = 2 Δf² (1 − ZNCC): residual variance s² per pixel, Cov(p) = s² H⁻¹.
     s2 = 2.0 * df * df * (1.0 - ncc) / (npx - 2)
-    with np.errstate(invalid="ignore"):
-        sigma = np.sqrt(np.maximum(s2, 0.0) * (ixx + iyy) / 2.0)
+    sigma = np.sqrt(np.maximum(s2, 0.0) * (ixx + iyy) / 2.0)
     return u, v, ncc, sigma, ok
+
+
+def _warp_matrices(p: np.ndarray) -> np.ndarray:
+    """Affine warps (n, 3, 3) from parameters (n, 6) ``(u, v, u_x, u_y, v_x, v_y)``."""
+    w = np.zeros((p.shape[0], 3, 3))
+    w[:, 0, 0] = 1.0 + p[:, 2]
+    w[:, 0, 1] = p[:, 3]
+    w[:, 0, 2] = p[:, 0]
+    w[:, 1, 0] = p[:, 4]
+    w[:, 1, 1] = 1.0 + p[:, 5]
+    w[:, 1, 2] = p[:, 1]
+    w[:, 2, 2] = 1.0
+    return w
+
+
+def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarray,
+                top: np.ndarray, left: np.ndarray, patch: int, p0: np.ndarray, order: int = 5,
+                max_iter: int = 20, tol_px: float = 1e-3, max_step_px: float = 3.0,
+                pad: int = 0):
+    """Refine a batch of nodes by IC-GN with a first-order (affine, 6-parameter) shape function.
+
+    The warp maps a reference patch point at ``(ξ, η)`` from the node centre to
+    ``(ξ + u + u_x ξ + u_y η, η + v + v_x ξ + v_y η)``: the displacement may change linearly
+    across the patch (strain, shear, rotation), which a translation-only patch averages with
+    a bias where the texture is uneven. Same ZNSSD criterion, same inverse composition as
+    :func:`icgn_translation` (the Jacobian of the warp on the reference, ``J = ∇f ∂W/∂p``,
+    and ``H = Σ JᵀJ`` are computed once; ``W ← W ∘ W(Δp)⁻¹`` as 3×3 matrices). The deformed
+    image's B-spline is evaluated at the warped, non-grid points by
+    ``scipy.ndimage.map_coordinates`` (compiled; the same spline as the separable sampler).
+
+    Parameters
+    ----------
+    ref, gx, gy, coef, top, left, patch, order, max_iter, max_step_px, pad
+        As for :func:`icgn_translation`.
+    p0 : ndarray (n, 6)
+        Start ``(u, v, u_x, u_y, v_x, v_y)``: displacement of the node centre (px) and its
+        gradients (px/px).
+    tol_px : float
+        Stop when the update moves no patch point by more than about this (px).
+
+    Returns
+    -------
+    p : ndarray (n, 6) float64
+        ``(u, v, u_x, u_y, v_x, v_y)`` at convergence.
+    ncc, sigma : ndarray (n,) float64
+        ZNCC and the 1σ of (u, v) (RMS of the two) from ``s² H⁻¹`` of the 6×6 Hessian.
+    ok : ndarray (n,) bool
+        Converged inside the image without diverging.
+    """
+    from scipy.ndimage import map_coordinates
+
+    n = top.size
+    npx = patch * patch
+    c = (patch - 1) / 2.0
+    eta, xi = (a.ravel().astype(np.float32) - np.float32(c) for a in np.mgrid[0:patch, 0:patch])
+    f = _patches(ref, top, left, patch).reshape(n, npx)
+    fz = f - f.mean(axis=1, keepdims=True)
+    fx = _patches(gx, top, left, patch).reshape(n, npx)
+    fy = _patches(gy, top, left, patch).reshape(n, npx)
+    jac = np.stack([fx, fy, fx * xi, fx * eta, fy * xi, fy * eta], axis=1)  # (n, 6, P²)
+    hess = np.matmul(jac, jac.transpose(0, 2, 1)).astype(np.float64)
+    sj = jac.sum(axis=2, dtype=np.float64)
+    sjf = np.matmul(jac, fz[:, :, None])[:, :, 0].astype(np.float64)
+    df = np.sqrt(np.maximum(_dots(fz, fz), 0.0))
+    h, w = coef.shape[0] - 2 * pad, coef.shape[1] - 2 * pad
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # pinv never raises on a singular Hessian (flat or one-directional texture); those
+        # nodes are refused by the conditioning test.
+        sv = np.linalg.svd(hess, compute_uv=False)
+        solvable = np.isfinite(sv).all(axis=1) & (sv[:, -1] > 1e-9 * sv[:, 0]) & (df > 0)
+        hinv = np.zeros_like(hess)
+        if solvable.any():
+            hinv[solvable] = np.linalg.inv(hess[solvable])
+        p0 = np.asarray(p0, dtype=np.float64)
+        warp = _warp_matrices(p0)
+        ncc = np.full(n, np.nan)
+        converged = np.zeros(n, bool)
+        active = np.flatnonzero(solvable)
+        for _ in range(max_iter):
+            if active.size == 0:
+                break
+            wa = warp[active]
+            xs = (left[active] + c)[:, None] + wa[:, 0, 2, None] + wa[:, 0, 0, None] * xi + \
+                wa[:, 0, 1, None] * eta
+            ys = (top[active] + c)[:, None] + wa[:, 1, 2, None] + wa[:, 1, 0, None] * xi + \
+                wa[:, 1, 1, None] * eta
+            ins = ((xs.min(axis=1) >= -0.5) & (xs.max(axis=1) <= w - 0.5)
+                   & (ys.min(axis=1) >= -0.5) & (ys.max(axis=1) <= h - 0.5))
+            g = map_coordinates(coef, [np.clip(ys, -1, h) + pad, np.clip(xs, -1, w) + pad],
+                                order=order, prefilter=False, mode="nearest",
+                                output=np.float32)
+            gbar = g.mean(axis=1, dtype=np.float64)
+            dg = np.sqrt(np.maximum(_dots(g, g) - npx * gbar * gbar, 0.0))
+            gain = df[active] / dg
+            sjg = np.matmul(jac[active], g[:, :, None])[:, :, 0].astype(np.float64)
+            b = gain[:, None] * (sjg - gbar[:, None] * sj[active]) - sjf[active]
+            ncc[active] = _dots(fz[active], g) / (df[active] * dg)
+            dp = np.matmul(hinv[active], b[:, :, None])[:, :, 0]
+            wd = _warp_matrices(dp)
+            fin = np.isfinite(wd).all(axis=(1, 2)) & (np.abs(np.linalg.det(
+                np.where(np.isfinite(wd), wd, 0.0))) > 1e-6)
+            wd[~fin] = np.eye(3)
+            warp[active] = np.matmul(warp[active], np.linalg.inv(wd))
+            # Largest motion of a patch point the update causes (centre shift + gradients ×
+            # half the patch).
+            step = np.hypot(dp[:, 0], dp[:, 1]) + c * np.abs(dp[:, 2:]).max(axis=1)
+            moved = np.hypot(warp[active, 0, 2] - p0[active, 0],
+                             warp[active, 1, 2] - p0[active, 1])
+            done = (step < tol_px) & ins & fin
+            bad = ~ins | ~fin | ~np.isfinite(step) | (moved > max_step_px)
+            converged[active[done & ~bad]] = True
+            active = active[~done & ~bad]
+        ok = converged & solvable & np.isfinite(ncc)
+        s2 = 2.0 * df * df * (1.0 - ncc) / (npx - 6)
+        sigma = np.sqrt(np.maximum(s2, 0.0) * (hinv[:, 0, 0] + hinv[:, 1, 1]) / 2.0)
+    p = np.column_stack([warp[:, 0, 2], warp[:, 1, 2], warp[:, 0, 0] - 1.0, warp[:, 0, 1],
+                         warp[:, 1, 0], warp[:, 1, 1] - 1.0])
+    return p, ncc, sigma, ok

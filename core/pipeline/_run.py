@@ -50,6 +50,7 @@ class RunOptions:
     workers: int | None = None
     executor: object = None
     command: str = "diphorm run"
+    products: bool = True
 
 
 @dataclass
@@ -109,6 +110,7 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
         "mask_space": cam.mask_space,
         "surface": _file_hash(surface.file) if surface.file else _file_hash(surface.dem),
         "dic": dic, "projection": site.projection, "stabilise": site.stabilise,
+        "control_roi": site.run.get("control_roi"),
     })
 
 
@@ -153,11 +155,84 @@ def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
     return out
 
 
-def _node_grid(site, cam, camera, dic, depth_maps, store, cache_dir):
-    """Node centres (x, y) of the grid and the node rows of every epoch (written once)."""
+def _control_pixels(site, dm, stable: np.ndarray) -> np.ndarray:
+    """Stable-mask pixels whose ground (through the depth map) lies in a control ROI."""
+    ids = site.run.get("control_roi")
+    out = np.zeros(stable.shape, bool)
+    if not ids or not site.rois:
+        return out
+    import geopandas as gpd
+    from matplotlib.path import Path as MplPath
+
+    ids = [ids] if isinstance(ids, str) else list(ids)
+    layer = site.rois.get("layer")
+    rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
+        gpd.read_file(site.rois["file"])
+    idf = site.rois.get("id_field", "id")
+    chosen = rois[rois[idf].astype(str).isin(ids)]
+    if chosen.empty:
+        raise ConfigError(f"{site.file}: run.control_roi names {', '.join(ids)}, which "
+                          f"{site.rois['file']} does not hold (field {idf})")
+    r, c = np.nonzero(stable)
+    xy = dm.sample_xyz(c.astype(float), r.astype(float))[:, :2]
+    good = np.isfinite(xy).all(axis=1)
+    inside = np.zeros(r.size, bool)
+    for geom in chosen.geometry:
+        polys = getattr(geom, "geoms", [geom])
+        for poly in polys:
+            path = MplPath(np.asarray(poly.exterior.coords)[:, :2])
+            inside[good] |= path.contains_points(xy[good])
+    out[r[inside], c[inside]] = True
+    return out
+
+
+def _run_masks(site, cam, camera, depth_maps, cache_dir):
+    """The masks a pair uses, per surface epoch, in the undistorted image.
+
+    Without ``run.control_roi`` these are the site's own AOI and stable masks. With it, the
+    stable ground inside the control ROI(s) is held out of the camera-motion fit and measured
+    as nodes instead (the stable control zone of ``diphorm evaluate``): ``aoi ∪ control`` is
+    correlated, ``stable − control`` stabilises. Written once into ``cache/masks/``.
+    """
+    import cv2
+
+    from ._unit import _mask
+
+    aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
+    stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
+    out = {}
+    for ep_id, (dm, _) in depth_maps.items():
+        control = (_control_pixels(site, dm, stable) if stable is not None
+                   else np.zeros((camera.height, camera.width), bool))
+        if not control.any():
+            out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
+                          "space": cam.mask_space, "aoi_img": aoi, "stable_img": stable,
+                          "control_img": control}
+            continue
+        key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
+                     "stable": _file_hash(cam.masks.get("stable")), "epoch": ep_id,
+                     "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
+        folder = Path(cache_dir) / "masks"
+        folder.mkdir(parents=True, exist_ok=True)
+        a = aoi | control if aoi is not None else control
+        s = stable & ~control
+        paths = {}
+        for name, img in (("aoi", a), ("stable", s)):
+            p = folder / f"{cam.id}_{ep_id}_{name}_{key}.png"
+            if not p.is_file():
+                tmp = p.with_name(p.stem + ".tmp.png")
+                cv2.imwrite(str(tmp), img.astype(np.uint8) * 255)
+                tmp.replace(p)
+            paths[name] = p
+        out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"], "space": "undistorted",
+                      "aoi_img": a, "stable_img": s, "control_img": control}
+    return out
+
+
+def _node_grid(cam, camera, dic, depth_maps, masks, store):
+    """Node centres (x, y) of the grid, and the node rows of every epoch (written once)."""
     from ..dic import DicParams, grid_layout
     from ..store import _monitoring as ms
-    from ._unit import _mask
 
     params = DicParams(**dic)
     tops, lefts = grid_layout(camera.height, camera.width, params)
@@ -165,16 +240,17 @@ def _node_grid(site, cam, camera, dic, depth_maps, store, cache_dir):
     y = np.repeat(tops, lefts.size) + half
     x = np.tile(lefts, tops.size) + half
     ix, iy = np.floor(x + 0.5).astype(int), np.floor(y + 0.5).astype(int)
-    aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
-    stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
-    in_aoi = aoi[iy, ix] if aoi is not None else np.ones(x.size, bool)
-    anchor = stable[iy, ix] if stable is not None else np.zeros(x.size, bool)
     for ep_id, (dm, _) in depth_maps.items():
+        m = masks[ep_id]
+        in_aoi = m["aoi_img"][iy, ix] if m["aoi_img"] is not None else np.ones(x.size, bool)
+        anchor = m["stable_img"][iy, ix] if m["stable_img"] is not None else \
+            np.zeros(x.size, bool)
+        control = m["control_img"][iy, ix]
         if not ms.has_nodes(store, cam.id, ep_id):
             ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
                            dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi,
-                           anchor)
-    return x, y, in_aoi, anchor
+                           anchor, control)
+    return x, y
 
 
 def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, report: RunReport,
@@ -235,7 +311,8 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
 
     depth = _depth_maps(site, camera, list(uniq.values()), cache_dir, report, cam_id,
                         progress_text)
-    x, y, in_aoi, anchor = _node_grid(site, cam, camera, dic, depth, store, cache_dir)
+    masks = _run_masks(site, cam, camera, depth, cache_dir)
+    _node_grid(cam, camera, dic, depth, masks, store)
     tasks = []
     for i, j in todo:
         ep = epochs[i].id
@@ -245,13 +322,11 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             camera_id=cam_id, ref_image=photos[i].image, later_image=photos[j].image,
             ref_path=str(photos[i].path), later_path=str(photos[j].path),
             camera_file=str(cam.file), depth_dir=str(depth[ep][1]), epoch=ep,
-            aoi_mask=str(cam.masks["aoi"]) if "aoi" in cam.masks else None,
-            stable_mask=str(cam.masks["stable"]) if "stable" in cam.masks else None,
-            mask_space=cam.mask_space, dic=dic,
+            aoi_mask=None if masks[ep]["aoi"] is None else str(masks[ep]["aoi"]),
+            stable_mask=None if masks[ep]["stable"] is None else str(masks[ep]["stable"]),
+            mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
-            max_shift_px=float(site.stabilise.get("max_shift_px", 10.0)),
-            motion_model=str(site.stabilise.get("model", "translation")),
-            cache_dir=str(cache_dir)))
+            stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:
         executor, own = _make_executor(options, n_workers)
@@ -278,6 +353,9 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
                     log.warning("pair %s → %s %s: %s", t.ref_image, t.later_image, out.status,
                                 out.reason)
                 else:
+                    if out.reason:
+                        report.warnings.append({"camera": cam_id, "warning": (
+                            f"{t.ref_image} → {t.later_image}: {out.reason}")})
                     log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image,
                              t.later_image, out.summary()["ok"], out.summary()["nodes"],
                              out.seconds)
@@ -288,6 +366,37 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
                 executor.shutdown(wait=True, cancel_futures=True)
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report)
+    _drift(site, store, cam_id, photos, report)
+
+
+def _drift(site, store, cam_id, photos, report) -> None:
+    """The view direction's drift over the record (issue 9's warning), from the pairs' camera
+    motion chained photo to photo (small rotations add)."""
+    from ..stabilise import DriftLimits, drift_warnings
+    from ..store import _monitoring as ms
+
+    step = {(m["ref_image"], m["later_image"]): m for m in ms.pair_motions(store, cam_id)}
+    keys = ("rx_deg", "ry_deg", "rz_deg")
+    total = dict.fromkeys(keys, 0.0)
+    series = []
+    for a, b in zip(photos[:-1], photos[1:]):
+        m = step.get((a.image, b.image))
+        if m is None or m["model"] != "rotation":
+            total = None
+            break
+        for k in keys:
+            total[k] += float(m["params"].get(k) or 0.0)
+        series.append((b.time_utc, {"model": "rotation", "params": dict(total)}))
+    if not total or len(series) < 4:
+        return
+    try:
+        limits = DriftLimits.from_site(site.stabilise)
+    except DiphormError as exc:
+        report.warnings.append({"camera": cam_id, "warning": str(exc)})
+        return
+    for w in drift_warnings(series, limits):
+        report.warnings.append({"camera": cam_id, "warning": w})
+        log.warning("%s: %s", cam_id, w)
 
 
 def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
@@ -352,7 +461,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     store.set_meta(meta_key, key)
     creport["series_rows"] = len(rows)
     creport["nodes_measured"] = int(sol.measured.sum())
-    creport["nodes_restarted"] = int((restart > 0).sum())
+    creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
 
 
 def _fl(v):
@@ -373,12 +482,17 @@ def _never_status(status: np.ndarray) -> np.ndarray:
 
 
 def _selected_photos(site, selected) -> dict:
-    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection (rank 0 only)."""
+    """``{camera: [SelectedPhoto]}`` from the quality stage's daily selection: the first-ranked
+    photo of each camera and day (``quality.per_day`` > 1 keeps others for the user)."""
     out: dict = {}
-    for s in selected:
-        g = s.get if isinstance(s, dict) else (lambda k, _s=s: getattr(_s, k, None))
-        if (g("rank") or 0) != 0:
-            continue
+    rows = [s if isinstance(s, dict) else s.__dict__ for s in selected]
+    first = {}
+    for s in rows:
+        key = (s["camera"], str(s["day"]))
+        if key not in first or (s.get("rank") or 0) < (first[key].get("rank") or 0):
+            first[key] = s
+    for s in first.values():
+        g = s.get
         t = g("time_utc")
         if isinstance(t, str):
             t = dt.datetime.fromisoformat(t.replace("Z", "+00:00"))
@@ -476,6 +590,8 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                     msg = str(exc).splitlines()[0]
                     report.failed.append({"camera": cid, "reason": msg})
                     log.error("camera %s failed: %s", cid, msg)
+            if options.products and not options.dry_run:
+                _products(site, store, cams, report, say)
             outcome = "ok"
         except CancelledError:
             outcome = "interrupted"
@@ -492,6 +608,26 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
     if progress is not None:
         progress(100.0)
     return report
+
+
+def _products(site, store, cams, report, say) -> None:
+    """The whole record's products of every camera whose series changed (``diphorm export``).
+
+    A product that cannot be written is a warning: the record in the store is complete.
+    """
+    from ._export import export_site
+
+    for cid in cams:
+        if not report.cameras.get(cid, {}).get("series_rows"):
+            continue
+        say(f"{cid}: products")
+        try:
+            files = export_site(site, store, camera=cid)
+            report.cameras[cid]["products"] = files.get(cid, {})
+        except (DiphormError, ValueError, OSError) as exc:
+            msg = str(exc).splitlines()[0]
+            report.warnings.append({"camera": cid, "warning": f"products not written: {msg}"})
+            log.error("products of %s failed: %s", cid, msg)
 
 
 def _reason_text(reasons) -> str:

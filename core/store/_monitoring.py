@@ -73,7 +73,7 @@ def migration_v3(conn: sqlite3.Connection) -> None:
         camera TEXT NOT NULL, epoch TEXT NOT NULL, node_id INTEGER NOT NULL,
         col REAL NOT NULL, row REAL NOT NULL,
         x REAL, y REAL, z REAL, theta_deg REAL, gsd_m REAL,
-        in_aoi INTEGER NOT NULL, anchor INTEGER NOT NULL,
+        in_aoi INTEGER NOT NULL, anchor INTEGER NOT NULL, control INTEGER NOT NULL,
         UNIQUE (camera, epoch, node_id));
     CREATE TABLE series (
         fid INTEGER PRIMARY KEY,
@@ -187,7 +187,7 @@ def has_nodes(store, camera: str, epoch: str) -> bool:
 
 
 def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, in_aoi,
-                anchor) -> None:
+                anchor, control) -> None:
     """The node grid of one camera and surface epoch (PointZ; empty point without depth)."""
     from ._gpkg import point_blob, update_extent
 
@@ -196,10 +196,10 @@ def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, 
         conn.execute("DELETE FROM nodes WHERE camera = ? AND epoch = ?", (camera, epoch))
         conn.executemany(
             "INSERT INTO nodes (geom, camera, epoch, node_id, col, row, x, y, z, theta_deg, "
-            "gsd_m, in_aoi, anchor) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            "gsd_m, in_aoi, anchor, control) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             [(point_blob(xyz[i, 0], xyz[i, 1], xyz[i, 2], sid), camera, epoch, i,
               float(cols[i]), float(rows_px[i]), _f(xyz[i, 0]), _f(xyz[i, 1]), _f(xyz[i, 2]),
-              _f(theta[i]), _f(gsd[i]), int(in_aoi[i]), int(anchor[i]))
+              _f(theta[i]), _f(gsd[i]), int(in_aoi[i]), int(anchor[i]), int(control[i]))
              for i in range(len(cols))])
         ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
         if ext[0] is not None:
@@ -265,10 +265,12 @@ def series_arrays(store, camera: str):
 
 def node_table(store, camera: str, epoch: str):
     """``{column: array}`` of a camera's nodes on one epoch, ordered by node id."""
-    rows = store.query("SELECT node_id, col, row, x, y, z, theta_deg, gsd_m, in_aoi, anchor "
+    rows = store.query("SELECT node_id, col, row, x, y, z, theta_deg, gsd_m, in_aoi, anchor, "
+                       "control "
                        "FROM nodes WHERE camera = ? AND epoch = ? ORDER BY node_id",
                        (camera, epoch))
-    names = ("node_id", "col", "row", "x", "y", "z", "theta_deg", "gsd_m", "in_aoi", "anchor")
+    names = ("node_id", "col", "row", "x", "y", "z", "theta_deg", "gsd_m", "in_aoi", "anchor",
+             "control")
     a = _np.array([[_np.nan if v is None else v for v in r] for r in rows], dtype=float)
     return {k: (a[:, i] if a.size else _np.zeros(0)) for i, k in enumerate(names)}
 
@@ -294,3 +296,56 @@ def stored_selection(store):
     gaps = [dict(r) for r in store.query("SELECT camera, day, reasons FROM gaps ORDER BY "
                                          "camera, day")]
     return sel, gaps
+
+
+def series_table(store, camera: str) -> dict:
+    """A camera's series as columns (the node-series model of :mod:`diphorm.core.analysis`):
+    ``node_id, camera, time_utc (ISO text), de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d,
+    status, interpolated, epoch``; plus ``theta_deg, gsd_m`` of the node on its epoch."""
+    rows = store.query(
+        "SELECT s.node_id, s.camera, s.time_utc, s.de_mm, s.dn_mm, s.dz_mm, s.mag_mm, "
+        "s.sigma_mm, s.vel_mm_d, s.status, s.interpolated, s.epoch, n.theta_deg, n.gsd_m "
+        "FROM series s LEFT JOIN nodes n ON n.camera = s.camera AND n.epoch = s.epoch AND "
+        "n.node_id = s.node_id WHERE s.camera = ? ORDER BY s.node_id, s.time_utc", (camera,))
+    names = ("node_id", "camera", "time_utc", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm",
+             "vel_mm_d", "status", "interpolated", "epoch", "theta_deg", "gsd_m")
+    cols = {k: [r[i] for r in rows] for i, k in enumerate(names)}
+    for k in ("de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm", "vel_mm_d", "theta_deg",
+              "gsd_m"):
+        cols[k] = _np.array([_np.nan if v is None else v for v in cols[k]], dtype=float)
+    cols["interpolated"] = _np.array(cols["interpolated"], dtype=bool)
+    cols["node_id"] = _np.array(cols["node_id"], dtype=_np.int64)
+    return cols
+
+
+def last_epoch_of_nodes(store, camera: str) -> dict:
+    """``{node_id: epoch}`` of each node's last series row (its current surface)."""
+    rows = store.query("SELECT node_id, epoch FROM series WHERE camera = ? AND time_utc = "
+                       "(SELECT max(time_utc) FROM series WHERE camera = ?)", (camera, camera))
+    return {int(r[0]): r[1] for r in rows}
+
+
+def cameras_with_series(store) -> list:
+    return [r[0] for r in store.query("SELECT DISTINCT camera FROM series ORDER BY camera")]
+
+
+def epoch_at(store, camera: str, time_utc: str) -> str | None:
+    """The surface epoch of a camera's series rows at one date (of the restarted nodes)."""
+    r = store.query("SELECT epoch FROM series WHERE camera = ? AND time_utc = ? AND restart = 1 "
+                    "LIMIT 1", (camera, time_utc))
+    return r[0][0] if r else None
+
+
+def pair_motions(store, camera: str) -> list:
+    """The camera motion of a camera's done pairs: dicts ``ref_image, later_image,
+    later_time_utc, model, params`` (params parsed from JSON)."""
+    rows = store.query(
+        "SELECT p.ref_image, p.later_image, p.later_time_utc, m.model, m.params, m.shift_px "
+        "FROM camera_motion m JOIN pairs p ON p.id = m.pair_id WHERE p.camera = ? AND "
+        "p.status != 'failed' ORDER BY p.later_time_utc", (camera,))
+    out = []
+    for r in rows:
+        d = dict(r)
+        d["params"] = _json.loads(d["params"]) if d["params"] else {}
+        out.append(d)
+    return out

@@ -28,6 +28,7 @@ RUN_TABLES = {"runs", "run_events", "diphorm_migrations"}
 def canonical_store(path) -> dict:
     """Every table of the store as sorted rows without row ids, foreign ids resolved to
     natural keys, volatile columns left out — two stores with the same record compare equal."""
+    site_root = str(path.parent)
     con = sqlite3.connect(path)
     con.row_factory = sqlite3.Row
     pair_key = {r["id"]: (r["camera"], r["ref_image"], r["later_image"], r["settings"])
@@ -47,6 +48,9 @@ def canonical_store(path) -> dict:
                 d["pair_id"] = pair_key.get(d["pair_id"], d["pair_id"])
             if "image_id" in d:
                 d["image_id"] = image_key.get(d["image_id"], d["image_id"])
+            for k, v in d.items():      # the site folder's own path (two copies are compared)
+                if isinstance(v, str) and site_root in v:
+                    d[k] = v.replace(site_root, "<site>")
             if name == "diphorm_meta" and d.get("key", "").startswith("run"):
                 continue
             rows.append(tuple(sorted((k, repr(v)) for k, v in d.items())))
@@ -63,7 +67,12 @@ def _run_cli(site_dir, *extra):
 
 @pytest.fixture
 def site_copy(week_site, tmp_path):
-    return copy_site(week_site, tmp_path / "site")
+    site = copy_site(week_site, tmp_path / "site")
+    # these tests are about the run's bookkeeping, not the rating (tests/quality checks that):
+    # every day with a photo is usable, so that the days and pairs do not hang on the rules
+    toml = site / "site.toml"
+    toml.write_text(toml.read_text().replace("min_rating = 3", "min_rating = 1"))
+    return site
 
 
 def test_a_run_then_a_second_run_that_does_nothing(site_copy, capsys):
@@ -128,15 +137,81 @@ def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
     assert not list(site_copy.rglob("*.tmp*"))
 
 
+def _knock(photo, dx_px: float):
+    """The camera knocked sideways: the photo shifted by ``dx_px``, its EXIF kept."""
+    import cv2
+    import numpy as np
+    import piexif
+
+    img = cv2.imread(str(photo))
+    M = np.float32([[1, 0, dx_px], [0, 1, 0]])
+    moved = cv2.warpAffine(img, M, (img.shape[1], img.shape[0]), borderMode=cv2.BORDER_REFLECT)
+    ok, buf = cv2.imencode(".jpg", moved, [cv2.IMWRITE_JPEG_QUALITY, 92])
+    assert ok
+    exif = piexif.dump(piexif.load(str(photo)))
+    tmp = photo.with_suffix(".tmp")
+    piexif.insert(exif, buf.tobytes(), str(tmp))
+    tmp.replace(photo)
+
+
 def test_bad_input_is_recorded_and_the_run_goes_on(site_copy, capsys):
     """A corrupt photo, a camera knocked out of place, a missing surface file: each shows in
     the summary with its reason; the other days are processed."""
     incoming = site_copy / "incoming" / "cam1"
     photos = sorted(incoming.glob("*.jpg"))
     photos[1].write_bytes(photos[1].read_bytes()[: 2000])          # truncated JPEG
+    for p in photos[6:8]:                      # both photos of a day: whichever is selected
+        _knock(p, 24.0)                        # 24 px > stabilise.max_shift_px = 10
     (site_copy / "surfaces" / "scan_e1.laz").rename(site_copy / "scan_e1.moved")
-    _run_cli(site_copy)
+    _run_cli(site_copy, "--pairing", "consecutive")
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     text = json.dumps(s)
-    assert "scan_e1" in text or "e1" in text
-    assert s["pairs"] >= 1
+    # the missing scan: its epoch's pairs are not computed, said with the file's name
+    assert any(f.get("epoch") == "e1" and "scan_e1" in f["reason"] for f in s["failed"]), text
+    # the knocked camera: its pairs are rejected with "recalibrate", the others computed
+    day = photos[6].name[:13]                  # CAM1_YYYYMMDD
+    assert any("recalibrate" in g["reason"] and day in g["reason"] for g in s["gaps"]), text
+    assert s["pairs"] >= 2
+    # the corrupt photo never reached the pairs: quarantined at ingestion, with its reason
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    status, reason = con.execute("SELECT status, reason FROM images WHERE name = ?",
+                                 (photos[1].name,)).fetchone()
+    con.close()
+    assert status == "quarantined" and reason
+
+
+def _add_second_camera(site_dir):
+    """cam2: the same camera model and photos under other names (a second camera of the site,
+    processed independently)."""
+    text = (site_dir / "site.toml").read_text()
+    shutil.copy(site_dir / "cameras" / "cam1.json", site_dir / "cameras" / "cam2.json")
+    src = site_dir / "incoming" / "cam1"
+    dst = site_dir / "incoming" / "cam2"
+    dst.mkdir()
+    for p in sorted(src.glob("*.jpg")):
+        shutil.copy(p, dst / p.name.replace("CAM1_", "CAM2_"))
+    cam_block = text.split("[[cameras]]", 1)[1].split("[[", 1)[0]
+    src_block = text.split("[[sources]]", 1)[1].split("[[", 1)[0]
+    cam2 = cam_block.replace('"cam1"', '"cam2"').replace("cameras/cam1.json", "cameras/cam2.json")
+    cam2 = cam2.replace('images = "images/cam1"', 'images = "images/cam2"')
+    src2 = src_block.replace('"cam1"', '"cam2"').replace("incoming/cam1", "incoming/cam2")
+    text = text.replace("[[sources]]", "[[cameras]]" + cam2 + "[[sources]]" + src2
+                        + "[[sources]]", 1)
+    (site_dir / "site.toml").write_text(text)
+
+
+def test_two_cameras_are_processed_independently_and_tagged(site_copy, capsys):
+    _add_second_camera(site_copy)
+    _run_cli(site_copy, "--pairing", "consecutive")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(s["cameras"]) == {"cam1", "cam2"}
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    per_cam = dict(con.execute("SELECT camera, count(*) FROM series GROUP BY camera"))
+    a = con.execute("SELECT node_id, time_utc, de_mm FROM series WHERE camera = 'cam1' "
+                    "ORDER BY node_id, time_utc").fetchall()
+    b = con.execute("SELECT node_id, time_utc, de_mm FROM series WHERE camera = 'cam2' "
+                    "ORDER BY node_id, time_utc").fetchall()
+    con.close()
+    assert per_cam["cam1"] == per_cam["cam2"] > 0
+    # the same photos under another camera id give the same numbers
+    assert a == b
