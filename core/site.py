@@ -61,7 +61,7 @@ QUALITY_KEYS = {
 AFTER_DOWNLOAD = ("keep", "delete", "move")
 SOURCE_KEYS = {"camera", "type", "path", "host", "remote_dir", "pattern", "time_pattern",
                "port", "tls", "passive", "after_download", "move_to", "retries", "timeout_s",
-               "backoff_s", "env"}
+               "backoff_s", "env", "tls_ca"}
 _FRACTION = ((int, float), lambda v: 0 < v <= 1, "a number in (0, 1]")
 STABILISE_KEYS = {  # see core/stabilise (StabiliseParams, DriftLimits) and docs/site_toml.md
     "max_shift_px": _POS_NUM,
@@ -127,6 +127,8 @@ class SourceEntry:
     backoff_s: float = 2.0
     #: prefix of the credential variables ``<env>_USER`` and ``<env>_PASSWORD``
     env: str = "DIPHORM_FTP"
+    #: certificate (PEM) to trust for FTPS besides the system's CAs (a camera's own)
+    tls_ca: Path | None = None
 
 
 @dataclass
@@ -438,7 +440,8 @@ def load_site(path, check_files: bool = True) -> Site:
             tls=ck.typed(s, "tls", (bool,), w, required=False, default=False),
             passive=ck.typed(s, "passive", (bool,), w, required=False, default=True),
             after_download=after, move_to=move_to, retries=retries, timeout_s=float(timeout),
-            backoff_s=float(backoff), env=env))
+            backoff_s=float(backoff), env=env,
+            tls_ca=ck.path_key(s, "tls_ca", w, required=False)))
 
     surfaces, sids = [], set()
     for i, s in enumerate(ck.typed(doc, "surfaces", (list,), "", required=False, default=[])):

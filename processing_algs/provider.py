@@ -12,8 +12,11 @@ from .calibrate_camera import CalibrateCameraAlgorithm
 from .coregister_clouds import CoregisterCloudsAlgorithm
 from .image_displacement import ImageDisplacementAlgorithm
 from .import_camera import ImportCameraAlgorithm
+from .ingest_photos import IngestPhotosAlgorithm
 from .project_displacements import ProjectDisplacementsAlgorithm
+from .rate_images import RateImagesAlgorithm
 from .run_monitoring import RunMonitoringAlgorithm
+from .select_daily_images import SelectDailyImagesAlgorithm
 from .stabilise_images import StabiliseImagesAlgorithm
 from .undistort_images import UndistortImagesAlgorithm
 
@@ -43,6 +46,9 @@ class DiphormProvider(QgsProcessingProvider):
             BuildDepthMapAlgorithm(),
             ProjectDisplacementsAlgorithm(),
             CoregisterCloudsAlgorithm(),
+            IngestPhotosAlgorithm(),
+            RateImagesAlgorithm(),
+            SelectDailyImagesAlgorithm(),
             RunMonitoringAlgorithm(),
         ):
             self.addAlgorithm(alg)

@@ -55,9 +55,17 @@ def ftp_credentials(src) -> tuple[str, str]:
 class FolderSource:
     """Photos that appear in a local folder (not recursive)."""
 
-    def __init__(self, src):
+    def __init__(self, src, root=None):
         self.src = src
-        self.label = f"folder {src.path}"
+        path = Path(src.path)
+        if root is not None:
+            # relative to the site when inside it: the catalogue does not change with the
+            # site's location
+            try:
+                path = path.resolve().relative_to(Path(root).resolve())
+            except ValueError:
+                pass
+        self.label = f"folder {path.as_posix()}"
 
     def listing(self) -> list[tuple[str, int | None]]:
         folder = Path(self.src.path)
@@ -110,8 +118,14 @@ class FtpSource:
         import ftplib
 
         src = self.src
-        ftp = ftplib.FTP_TLS(timeout=src.timeout_s) if src.tls else ftplib.FTP(
-            timeout=src.timeout_s)
+        if src.tls:
+            import ssl
+
+            # verify the server (system CAs, plus the camera's own certificate if given)
+            ctx = ssl.create_default_context(cafile=str(src.tls_ca) if src.tls_ca else None)
+            ftp = ftplib.FTP_TLS(context=ctx, timeout=src.timeout_s)
+        else:
+            ftp = ftplib.FTP(timeout=src.timeout_s)
         ftp.connect(src.host, src.port)
         ftp.login(self.user, self._password)
         if src.tls:
@@ -147,6 +161,10 @@ class FtpSource:
                                         f"{self.user!r} ({msg}); check {src.env}_USER/"
                                         f"{src.env}_PASSWORD or ~/.netrc") from None
                 raise TransferError(f"{self.label}: {what}: {msg}") from None
+            except ssl_errors() as exc:
+                self._drop()
+                raise TransferError(f"{self.label}: TLS failed ({self._scrub(exc)}); check "
+                                    f"the server certificate or the source's tls_ca") from None
             except (OSError, EOFError, ftplib.error_temp, ftplib.error_reply,
                     ftplib.error_proto) as exc:
                 self._drop()
@@ -217,6 +235,13 @@ class FtpSource:
         self._drop()
 
 
-def open_source(src):
-    """The source object of a ``[[sources]]`` entry."""
-    return FolderSource(src) if src.type == "folder" else FtpSource(src)
+def ssl_errors() -> tuple:
+    """Certificate errors: permanent, not retried (a retry cannot make a certificate valid)."""
+    import ssl
+
+    return (ssl.SSLCertVerificationError,)
+
+
+def open_source(src, root=None):
+    """The source object of a ``[[sources]]`` entry (``root``: the site folder)."""
+    return FolderSource(src, root) if src.type == "folder" else FtpSource(src)
