@@ -15,14 +15,14 @@ from qgis.core import (
     QgsProcessingParameterString,
 )
 
+from ..diphorm_qgis.compat import NUMBER_DOUBLE
 from .algorithm import DiphormAlgorithm
 
 
 class BuildDepthMapAlgorithm(DiphormAlgorithm):
     NAME = "builddepthmap"
     DISPLAY_NAME = "Build depth map (XYZ, θ, GSD per pixel)"
-    GROUP = "Surface"
-    GROUP_ID = "surface"
+    GROUP_ID = "setup"
     HELP = (
         "For every pixel of the camera's undistorted image (same K and size), the world XYZ of "
         "the first visible surface of a reference scan (LAS/LAZ) or DEM (GeoTIFF): points "
@@ -34,6 +34,8 @@ class BuildDepthMapAlgorithm(DiphormAlgorithm):
         "sampling distance along the surface, m/px, θ included), range_m.tif, valid.tif (1 "
         "valid, 0 no data or sky, 2 occluded, 3 outside the scan) and depthmap.json.\n\n"
         "A scan without a CRS in its header needs the CRS parameter.\n\n"
+        "Paper §2.1–2.2 (depth map of the reference surface, θ and GSD per pixel); lengths in "
+        "metres, angles in degrees.\n\n"
         "Command line: diphorm depthmap --camera cam1.json --surface scan.laz --out depth/cam1"
     )
 
@@ -57,7 +59,7 @@ class BuildDepthMapAlgorithm(DiphormAlgorithm):
             self.VALID_FROM, self.tr("Valid from (YYYY-MM-DD)"), optional=True))
         self.addParameter(QgsProcessingParameterNumber(
             self.MAX_GAP, self.tr("Widest gap to fill (px; empty = measured)"),
-            QgsProcessingParameterNumber.Double, optional=True, minValue=1.0))
+            NUMBER_DOUBLE, optional=True, minValue=1.0))
         self.addParameter(QgsProcessingParameterBoolean(
             self.FIGURES, self.tr("Also write θ, GSD and range figures (PNG)"), False))
         self.addParameter(QgsProcessingParameterFolderDestination(

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterCrs,
@@ -20,6 +19,7 @@ from qgis.core import (
     QgsWkbTypes,
 )
 
+from ..diphorm_qgis.compat import NUMBER_DOUBLE, SOURCE_VECTOR_POINT
 from .algorithm import DiphormAlgorithm
 
 #: Intrinsics that can be refined (the order of core.camera.INTRINSIC_NAMES).
@@ -29,8 +29,7 @@ REFINABLE = ("f", "cx", "cy", "k1", "k2", "p1", "p2", "k3")
 class CalibrateCameraAlgorithm(DiphormAlgorithm):
     NAME = "calibratecamera"
     DISPLAY_NAME = "Calibrate camera from GCPs"
-    GROUP = "Camera"
-    GROUP_ID = "camera"
+    GROUP_ID = "setup"
     HELP = (
         "Computes the pose of a fixed camera — and, on request, its intrinsics (focal length, "
         "principal point, distortion k1, k2, p1, p2, k3) — from ground control points picked on "
@@ -46,6 +45,8 @@ class CalibrateCameraAlgorithm(DiphormAlgorithm):
         "Outputs: the camera file (DIPHORM JSON), the GCP residuals (px and m) as a point layer, "
         "the camera position, field of view and view rays as a GeoPackage, optionally a residual "
         "plot PNG.\n\n"
+        "Paper §2.1 (camera calibration and orientation on surveyed GCPs); residuals in px and "
+        "m, angles in degrees.\n\n"
         "Command line: diphorm calibrate --image IMG --gcps gcps.csv --crs EPSG:32633 "
         "--refine f,k1,k2 --out cameras/cam1.json --layer cam1.gpkg"
     )
@@ -73,7 +74,7 @@ class CalibrateCameraAlgorithm(DiphormAlgorithm):
         self.addParameter(QgsProcessingParameterFile(
             self.IMAGE, self.tr("Photo the GCPs were picked on")))
         self.addParameter(QgsProcessingParameterFeatureSource(
-            self.GCPS, self.tr("GCP point layer"), [QgsProcessing.TypeVectorPoint],
+            self.GCPS, self.tr("GCP point layer"), [SOURCE_VECTOR_POINT],
             optional=True))
         self.addParameter(QgsProcessingParameterFile(
             self.GCPS_CSV, self.tr("…or GCP CSV file (id,x,y,z,u,v)"), extension="csv",
@@ -95,24 +96,24 @@ class CalibrateCameraAlgorithm(DiphormAlgorithm):
             self.INTRINSICS, self.tr("Start intrinsics (camera file)"), optional=True))
         self.addParameter(QgsProcessingParameterNumber(
             self.FOCAL_MM, self.tr("…or lens focal length (mm)"),
-            QgsProcessingParameterNumber.Double, optional=True, minValue=0.1))
+            NUMBER_DOUBLE, optional=True, minValue=0.1))
         self.addParameter(QgsProcessingParameterNumber(
             self.SENSOR_WIDTH_MM, self.tr("…and sensor width (mm)"),
-            QgsProcessingParameterNumber.Double, optional=True, minValue=0.1))
+            NUMBER_DOUBLE, optional=True, minValue=0.1))
         self.addParameter(QgsProcessingParameterNumber(
             self.OUTLIER_PX, self.tr("Smallest outlier residual (px)"),
-            QgsProcessingParameterNumber.Double, 3.0, minValue=0.1))
+            NUMBER_DOUBLE, 3.0, minValue=0.1))
         self.addParameter(QgsProcessingParameterString(
             self.LABEL, self.tr("Camera id"), defaultValue="camera"))
         self.addParameter(QgsProcessingParameterFileDestination(
             self.OUTPUT_CAMERA, self.tr("Camera file"), self.tr("DIPHORM camera (*.json)")))
         res = QgsProcessingParameterVectorDestination(
-            self.OUTPUT_RESIDUALS, self.tr("GCP residuals"), QgsProcessing.TypeVectorPoint)
+            self.OUTPUT_RESIDUALS, self.tr("GCP residuals"), SOURCE_VECTOR_POINT)
         res.setSupportsNonFileBasedOutput(False)  # core writes the GeoPackage itself
         self.addParameter(res)
         cam = QgsProcessingParameterVectorDestination(
             self.OUTPUT_CAMERA_LAYER, self.tr("Camera position and field of view"),
-            QgsProcessing.TypeVectorPoint)
+            SOURCE_VECTOR_POINT)
         cam.setSupportsNonFileBasedOutput(False)
         self.addParameter(cam)
         self.addParameter(QgsProcessingParameterFileDestination(

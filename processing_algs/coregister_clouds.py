@@ -14,20 +14,21 @@ from qgis.core import (
     QgsProcessingParameterNumber,
 )
 
+from ..diphorm_qgis.compat import NUMBER_DOUBLE, NUMBER_INTEGER
 from .algorithm import DiphormAlgorithm
 
 
 class CoregisterCloudsAlgorithm(DiphormAlgorithm):
     NAME = "coregisterclouds"
     DISPLAY_NAME = "Co-register point clouds (ICP)"
-    GROUP = "Surface"
-    GROUP_ID = "surface"
+    GROUP_ID = "setup"
     HELP = (
         "Aligns a point cloud (e.g. a photogrammetric one) on a reference scan by "
         "point-to-plane ICP, the paper's co-registration strategy (a). Both LAS/LAZ files must "
         "be in the same metric CRS. Writes a JSON file with the 4×4 rigid transform "
         "(X_reference = T · X_moving), the RMS point-to-plane distance, the overlap fraction and "
         "the number of iterations. ICP converges from a pose close to the truth.\n\n"
+        "Paper §2.1 (co-registration of the surfaces); distances in metres of the common CRS.\n\n"
         "Command line: diphorm icp moving.laz reference.laz --out transform.json"
     )
 
@@ -48,10 +49,10 @@ class CoregisterCloudsAlgorithm(DiphormAlgorithm):
             self.CRS, self.tr("CRS for files without one"), optional=True))
         self.addParameter(QgsProcessingParameterNumber(
             self.MAX_DISTANCE, self.tr("Pair rejection distance (m; empty = adaptive)"),
-            QgsProcessingParameterNumber.Double, optional=True, minValue=0.0))
+            NUMBER_DOUBLE, optional=True, minValue=0.0))
         self.addParameter(QgsProcessingParameterNumber(
             self.MAX_POINTS, self.tr("Points used per cloud (random subsample)"),
-            QgsProcessingParameterNumber.Integer, 200000, minValue=100))
+            NUMBER_INTEGER, 200000, minValue=100))
         self.addParameter(QgsProcessingParameterFileDestination(
             self.OUTPUT, self.tr("Transform (JSON)"), fileFilter="JSON (*.json)"))
         for name, label in (("RMSE_M", "RMSE (m)"), ("OVERLAP", "Overlap fraction"),

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterEnum,
@@ -15,6 +14,8 @@ from qgis.core import (
     QgsProcessingParameterVectorDestination,
 )
 
+from ..diphorm_qgis.compat import NUMBER_DOUBLE, NUMBER_INTEGER, SOURCE_VECTOR_POINT
+from ..diphorm_qgis.styles import style_output
 from .algorithm import DiphormAlgorithm
 
 REFINE_METHODS = ("icgn", "parabola")
@@ -36,8 +37,7 @@ def layer_path(alg, parameters, name, context):
 class ImageDisplacementAlgorithm(DiphormAlgorithm):
     NAME = "imagedisplacement"
     DISPLAY_NAME = "Image displacement (correlation of two photos)"
-    GROUP = "Image correlation"
-    GROUP_ID = "correlation"
+    GROUP_ID = "daily"
     HELP = (
         "Measures the displacement of every node of a regular (Eulerian) grid between a reference "
         "photo and a later photo of the same fixed camera, by zero-normalised cross-correlation "
@@ -53,7 +53,9 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
         "Outputs: a point layer in pixel coordinates (y flipped, so it overlays the reference "
         "photo opened as a raster) with x, y, u, v, ncc, sigma (1σ, px) and status, and a raster "
         "of the displacement magnitude (px) on the node grid, NoData where the status is not "
-        "ok.\n\n"
+        "ok. The node layer is loaded graduated by the modulus; rejected nodes are hidden "
+        "(legend rules switched off).\n\n"
+        "Paper §2.2 (image correlation) and §3.3 (filters); displacements and σ in pixels.\n\n"
         "Command line: diphorm dic REF DEF --patch 40 --spacing 40 --search 16 --out nodes.gpkg"
     )
 
@@ -81,25 +83,25 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
             self.STABLE_MASK, self.tr("Stable-anchor mask (non-zero = stable ground): camera "
                                       "motion measured there is removed"), optional=True))
         self.addParameter(QgsProcessingParameterNumber(
-            self.PATCH, self.tr("Patch size (px)"), QgsProcessingParameterNumber.Integer,
+            self.PATCH, self.tr("Patch size (px)"), NUMBER_INTEGER,
             40, minValue=5))
         self.addParameter(QgsProcessingParameterNumber(
-            self.SPACING, self.tr("Grid spacing (px)"), QgsProcessingParameterNumber.Integer,
+            self.SPACING, self.tr("Grid spacing (px)"), NUMBER_INTEGER,
             40, minValue=1))
         self.addParameter(QgsProcessingParameterNumber(
-            self.SEARCH, self.tr("Search radius (px)"), QgsProcessingParameterNumber.Integer,
+            self.SEARCH, self.tr("Search radius (px)"), NUMBER_INTEGER,
             16, minValue=1))
         self.addParameter(QgsProcessingParameterNumber(
-            self.NCC_MIN, self.tr("Minimum NCC"), QgsProcessingParameterNumber.Double,
+            self.NCC_MIN, self.tr("Minimum NCC"), NUMBER_DOUBLE,
             0.70, minValue=-1.0, maxValue=1.0))
         self.addParameter(QgsProcessingParameterNumber(
             self.PERCENTILE, self.tr("Percentile filter on the modulus (100 = off)"),
-            QgsProcessingParameterNumber.Double, 99.0, minValue=0.0, maxValue=100.0))
+            NUMBER_DOUBLE, 99.0, minValue=0.0, maxValue=100.0))
         self.addParameter(QgsProcessingParameterEnum(
             self.REFINE, self.tr("Sub-pixel refinement"), options=list(REFINE_METHODS),
             defaultValue=0))
         nodes = QgsProcessingParameterVectorDestination(
-            self.OUTPUT_NODES, self.tr("Displacement nodes"), QgsProcessing.TypeVectorPoint)
+            self.OUTPUT_NODES, self.tr("Displacement nodes"), SOURCE_VECTOR_POINT)
         nodes.setSupportsNonFileBasedOutput(False)  # core writes the GeoPackage itself
         self.addParameter(nodes)
         mag = QgsProcessingParameterRasterDestination(
@@ -145,6 +147,7 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
             if motion.recalibrate:
                 feedback.reportError(self.tr("The camera moved by more than 10 px: recalibrate"))
         write_nodes_gpkg(nodes_path, result)
+        style_output(context, nodes_path, "nodes_px")
         x0, y0 = float(result.x.min()), float(result.y.min())
         write_raster(mag_path, result.magnitude_grid(fill=-9999.0).astype("float32"),
                      image_space_transform(x0, y0, params.spacing), nodata=-9999.0,

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterCrs,
@@ -15,14 +14,14 @@ from qgis.core import (
     QgsProcessingParameterVectorDestination,
 )
 
+from ..diphorm_qgis.compat import SOURCE_VECTOR_POINT
 from .algorithm import DiphormAlgorithm
 
 
 class ImportCameraAlgorithm(DiphormAlgorithm):
     NAME = "importcamera"
     DISPLAY_NAME = "Import camera file"
-    GROUP = "Camera"
-    GROUP_ID = "camera"
+    GROUP_ID = "setup"
     HELP = (
         "Converts a camera calibration to a DIPHORM camera file (JSON, OpenCV convention): an "
         "Agisoft Metashape cameras XML (File › Export › Cameras; its calibration, camera "
@@ -34,6 +33,8 @@ class ImportCameraAlgorithm(DiphormAlgorithm):
         "CRS: for files without one (Metashape local coordinates, OpenCV); it must agree with "
         "the file's CRS when it has one. Optionally writes the camera position and field of "
         "view as a GeoPackage (needs a CRS and a pose).\n\n"
+        "Paper §2.1 (the camera model: focal length and principal point in px, Brown–Conrady "
+        "distortion, pose in the site CRS in metres).\n\n"
         "Command line: diphorm camera import cameras.xml --label IMG_0001 --out cam1.json"
     )
 
@@ -58,7 +59,7 @@ class ImportCameraAlgorithm(DiphormAlgorithm):
             self.OUTPUT, self.tr("DIPHORM camera file"), self.tr("DIPHORM camera (*.json)")))
         layer = QgsProcessingParameterVectorDestination(
             self.OUTPUT_LAYER, self.tr("Camera position and field of view"),
-            QgsProcessing.TypeVectorPoint, optional=True, createByDefault=False)
+            SOURCE_VECTOR_POINT, optional=True, createByDefault=False)
         layer.setSupportsNonFileBasedOutput(False)
         self.addParameter(layer)
         for name, label in (("WIDTH", "Image width (px)"), ("HEIGHT", "Image height (px)"),

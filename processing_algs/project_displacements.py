@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterFeatureSource,
@@ -14,6 +13,8 @@ from qgis.core import (
     QgsProcessingParameterVectorDestination,
 )
 
+from ..diphorm_qgis.compat import FILE_FOLDER, NUMBER_DOUBLE, SOURCE_VECTOR_POINT
+from ..diphorm_qgis.styles import style_output
 from .algorithm import DiphormAlgorithm
 
 NODE_FIELDS = ("x", "y", "u", "v", "ncc", "sigma", "status")
@@ -22,8 +23,7 @@ NODE_FIELDS = ("x", "y", "u", "v", "ncc", "sigma", "status")
 class ProjectDisplacementsAlgorithm(DiphormAlgorithm):
     NAME = "projectdisplacements"
     DISPLAY_NAME = "Project displacements to 3D"
-    GROUP = "Surface"
-    GROUP_ID = "surface"
+    GROUP_ID = "daily"
     HELP = (
         "Turns the pixel displacements of a correlation (the node layer of 'Image "
         "displacement': fields x, y, u, v, ncc, sigma, status) into 3D displacements on the "
@@ -32,7 +32,10 @@ class ProjectDisplacementsAlgorithm(DiphormAlgorithm):
         "Nodes seen at θ above the threshold (paper: 70°) get status 'theta', nodes without "
         "a surface 'no_depth'; other statuses are kept and no row is removed. sigma_mm = "
         "sigma (px) × GSD (m/px) × 1000.\n\n"
-        "Output: a PointZ GeoPackage in the site CRS.\n\n"
+        "Output: a PointZ GeoPackage in the site CRS, loaded graduated by mag_mm; nodes whose "
+        "status is not ok are in legend rules switched off (tick them to see them).\n\n"
+        "Paper §2.2 (2D → 3D on the depth map) and §3.3 (θ filter); displacements and σ in "
+        "millimetres, angles in degrees.\n\n"
         "Command line: diphorm project --nodes nodes.csv --depth depth/cam1 --out nodes3d.gpkg"
     )
 
@@ -44,15 +47,15 @@ class ProjectDisplacementsAlgorithm(DiphormAlgorithm):
     def initAlgorithm(self, config=None):  # noqa: N802
         self.addParameter(QgsProcessingParameterFeatureSource(
             self.NODES, self.tr("Displacement nodes (pixel space)"),
-            [QgsProcessing.TypeVectorPoint]))
+            [SOURCE_VECTOR_POINT]))
         self.addParameter(QgsProcessingParameterFile(
             self.DEPTH, self.tr("Depth-map folder"),
-            behavior=QgsProcessingParameterFile.Folder))
+            behavior=FILE_FOLDER))
         self.addParameter(QgsProcessingParameterNumber(
-            self.THETA_MAX, self.tr("Maximum θ (deg)"), QgsProcessingParameterNumber.Double,
+            self.THETA_MAX, self.tr("Maximum θ (deg)"), NUMBER_DOUBLE,
             70.0, minValue=1.0, maxValue=90.0))
         out = QgsProcessingParameterVectorDestination(
-            self.OUTPUT, self.tr("3D displacements"), QgsProcessing.TypeVectorPoint)
+            self.OUTPUT, self.tr("3D displacements"), SOURCE_VECTOR_POINT)
         out.setSupportsNonFileBasedOutput(False)  # core writes the GeoPackage itself
         self.addParameter(out)
         self.addOutput(QgsProcessingOutputNumber("NODES", self.tr("Nodes")))
@@ -90,6 +93,7 @@ class ProjectDisplacementsAlgorithm(DiphormAlgorithm):
                             theta_max_deg=self.parameterAsDouble(parameters, self.THETA_MAX,
                                                                  context))
         write_nodes3d_gpkg(out, res, crs=dm.crs)
+        style_output(context, out, "nodes3d")
         summary = res.summary()
         feedback.pushInfo(self.tr(f"{summary['nodes']} nodes, {summary['ok']} ok, statuses "
                                   f"{summary['statuses']}"))

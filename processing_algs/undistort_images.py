@@ -10,6 +10,7 @@ from qgis.core import (
     QgsProcessingParameterFolderDestination,
 )
 
+from ..diphorm_qgis.compat import FILE_FOLDER
 from .algorithm import DiphormAlgorithm
 
 INTERPOLATIONS = ("linear", "cubic", "lanczos")
@@ -18,14 +19,15 @@ INTERPOLATIONS = ("linear", "cubic", "lanczos")
 class UndistortImagesAlgorithm(DiphormAlgorithm):
     NAME = "undistortimages"
     DISPLAY_NAME = "Undistort photos"
-    GROUP = "Camera"
-    GROUP_ID = "camera"
+    GROUP_ID = "daily"
     HELP = (
         "Removes the lens distortion of a photo, or of every photo of a folder (jpg, png, tif), "
         "with a camera file. The undistorted photos keep the camera's K and size, so their "
         "pixels follow the pinhole model of the same camera; JPEGs keep their EXIF (acquisition "
         "time). The resampling maps are cached per camera in the cache folder (safe to "
         "delete).\n\n"
+        "Paper §2.2 (every photo is undistorted before the correlation); the output photos have"
+        " the input's size in pixels.\n\n"
         "Command line: diphorm undistort cameras/cam1.json images/cam1 undistorted/cam1 "
         "--cache cache"
     )
@@ -43,13 +45,13 @@ class UndistortImagesAlgorithm(DiphormAlgorithm):
             self.INPUT, self.tr("Photo"), optional=True))
         self.addParameter(QgsProcessingParameterFile(
             self.INPUT_FOLDER, self.tr("…or folder of photos"),
-            behavior=QgsProcessingParameterFile.Folder, optional=True))
+            behavior=FILE_FOLDER, optional=True))
         self.addParameter(QgsProcessingParameterEnum(
             self.INTERPOLATION, self.tr("Interpolation"), options=list(INTERPOLATIONS),
             defaultValue=0))
         self.addParameter(QgsProcessingParameterFile(
             self.CACHE, self.tr("Cache folder for the maps"),
-            behavior=QgsProcessingParameterFile.Folder, optional=True))
+            behavior=FILE_FOLDER, optional=True))
         self.addParameter(QgsProcessingParameterFolderDestination(
             self.OUTPUT, self.tr("Output folder")))
         self.addOutput(QgsProcessingOutputNumber("COUNT", self.tr("Photos undistorted")))
