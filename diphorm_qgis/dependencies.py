@@ -142,8 +142,9 @@ def find_python() -> str:
         "'Installing the Python packages')")
 
 
-def pinned_requirements(path: Path = REQUIREMENTS_FILE) -> dict[str, str]:
+def pinned_requirements(path: Path | None = None) -> dict[str, str]:
     """PyPI name (lowercase) → its requirement block (``name==version`` and its hashes)."""
+    path = path or REQUIREMENTS_FILE
     blocks: dict[str, str] = {}
     text = re.sub(r"\\\n", " ", path.read_text(encoding="utf-8"))
     for line in text.splitlines():
@@ -167,12 +168,13 @@ def pip_install_command(python: str, target: Path, requirements: Path,
 
 def install(profile_dir: str | os.PathLike, packages: list[str], *, python: str | None = None,
             find_links: str | os.PathLike | None = None,
-            requirements: Path = REQUIREMENTS_FILE, timeout: float = 900) -> Path:
+            requirements: Path | None = None, timeout: float = 900) -> Path:
     """Install the pinned ``packages`` (PyPI names) into :func:`packages_dir` and activate it.
 
     Raises :class:`DependencyError` naming a package that is not pinned, a missing pip, or
     pip's own reason (no wheel for this Python/platform, a hash mismatch, no network).
     """
+    requirements = Path(requirements or REQUIREMENTS_FILE)
     pinned = pinned_requirements(requirements)
     unknown = [p for p in packages if p.lower() not in pinned]
     if unknown:

@@ -54,11 +54,13 @@ def apply_style(layer, style: str) -> None:
     layer.triggerRepaint()
 
 
-def set_temporal_instant(layer: QgsVectorLayer, field: str, duration_days: float = 1.0) -> None:
+def set_temporal_instant(layer: QgsVectorLayer, field: str, duration_days: float = 0.0) -> None:
     """Make the temporal controller play ``layer`` by the date/time ``field``.
 
-    Each feature is shown from its instant for ``duration_days`` (a daily record: 1 day), so the
-    animation steps through the record day by day. ``field`` must be a DateTime or Date field.
+    By default each feature is an instant: it shows in the one controller frame that holds its
+    time, so with the controller's step at 1 day the animation shows each day's record in turn
+    (a longer ``duration_days`` keeps a feature visible after its time, and would show two
+    consecutive daily records at once). ``field`` must be a DateTime or Date field.
     """
     index = layer.fields().indexOf(field)
     if index < 0:
