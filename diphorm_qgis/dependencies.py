@@ -87,8 +87,8 @@ def missing_dependencies(refresh: bool = False) -> list[Requirement]:
 def missing_message(missing: list[Requirement]) -> str:
     """One sentence naming each missing package once, with where to get it."""
     names = "; ".join(f"{r.pypi} ({r.where()})" for r in missing)
-    return (f"Missing Python packages: {names}. See DIPHORM › Help › Installing the Python "
-            "packages (README) for the commands on Debian/Ubuntu, Windows and macOS.")
+    return (f"Missing Python packages: {names}. The commands for Debian/Ubuntu, Windows and "
+            "macOS are in the user guide, §1 (DIPHORM › Help: user guide).")
 
 
 def packages_dir(profile_dir: str | os.PathLike) -> Path:

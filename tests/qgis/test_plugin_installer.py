@@ -190,7 +190,7 @@ def test_shipped_pins_cover_every_installable_requirement():
 def test_missing_message_names_each_package_once():
     missing = [dependencies.REQUIRED[m] for m in ("numpy", "laspy", "lazrs", "piexif")]
     text = dependencies.missing_message(missing)
-    listed = text.split(": ", 1)[1].split(". See", 1)[0].split("; ")
+    listed = text.split(": ", 1)[1].split(". The commands", 1)[0].split("; ")
     assert [item.split(" (")[0] for item in listed] == [r.pypi for r in missing]  # once each
     assert "numpy (apt: python3-numpy)" in listed and "laspy (the Install button)" in listed
     assert "piexif (apt: python3-piexif, or the Install button)" in listed
