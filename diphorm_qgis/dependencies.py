@@ -52,7 +52,7 @@ class Requirement:
         if self.installable and self.debian:
             return f"apt: {self.debian}, or the Install button"
         if self.installable:
-            return "the Install button"
+            return "Install button"
         return f"apt: {self.debian}" if self.debian else f"pip: {self.pypi}"
 
 
@@ -85,10 +85,16 @@ def missing_dependencies(refresh: bool = False) -> list[Requirement]:
 
 
 def missing_message(missing: list[Requirement]) -> str:
-    """One sentence naming each missing package once, with where to get it."""
-    names = "; ".join(f"{r.pypi} ({r.where()})" for r in missing)
-    return (f"Missing Python packages: {names}. The commands for Debian/Ubuntu, Windows and "
-            "macOS are in the user guide, §1 (DIPHORM › Help: user guide).")
+    """One sentence naming each missing package once, with where to get it.
+
+    The packages only the Install button provides are grouped:
+    ``Missing Python packages: laspy, lazrs (Install button); numpy (apt: python3-numpy)…``.
+    """
+    button = [r.pypi for r in missing if r.installable and not r.debian]
+    items = [f"{', '.join(button)} (Install button)"] if button else []
+    items += [f"{r.pypi} ({r.where()})" for r in missing if not (r.installable and not r.debian)]
+    return (f"Missing Python packages: {'; '.join(items)}. The commands for Debian/Ubuntu, "
+            "Windows and macOS are in the user guide, §1 (DIPHORM › Help: user guide).")
 
 
 def packages_dir(profile_dir: str | os.PathLike) -> Path:

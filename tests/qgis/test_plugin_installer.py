@@ -191,6 +191,5 @@ def test_missing_message_names_each_package_once():
     missing = [dependencies.REQUIRED[m] for m in ("numpy", "laspy", "lazrs", "piexif")]
     text = dependencies.missing_message(missing)
     listed = text.split(": ", 1)[1].split(". The commands", 1)[0].split("; ")
-    assert [item.split(" (")[0] for item in listed] == [r.pypi for r in missing]  # once each
-    assert "numpy (apt: python3-numpy)" in listed and "laspy (the Install button)" in listed
-    assert "piexif (apt: python3-piexif, or the Install button)" in listed
+    assert listed == ["laspy, lazrs (Install button)", "numpy (apt: python3-numpy)",
+                      "piexif (apt: python3-piexif, or the Install button)"]
