@@ -27,6 +27,12 @@ COMMAND_MODULES = (
     "camera",
     "surface",
     "sample",
+    "ingest",
+    "rate",
+    "select",
+    "quality",
+    "run",
+    "compare",
 )
 
 

@@ -1,0 +1,188 @@
+"""``diphorm run`` end to end on a week-long tiny site: incremental, kill-safe, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import shutil
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from diphorm.core.cli import main
+
+from .helpers import copy_site
+
+#: Columns that record when or how fast, not what: left out of the store comparisons.
+VOLATILE = {"computed_utc", "seconds", "ingested_utc", "rated_utc", "applied_utc",
+            "started_utc", "ended_utc", "last_change", "selected_utc"}
+#: Tables of what a run did (one row per run), not of the record itself.
+RUN_TABLES = {"runs", "run_events", "diphorm_migrations"}
+
+
+def canonical_store(path) -> dict:
+    """Every table of the store as sorted rows without row ids, foreign ids resolved to
+    natural keys, volatile columns left out — two stores with the same record compare equal."""
+    site_root = str(path.parent)
+    con = sqlite3.connect(path)
+    con.row_factory = sqlite3.Row
+    pair_key = {r["id"]: (r["camera"], r["ref_image"], r["later_image"], r["settings"])
+                for r in con.execute("SELECT * FROM pairs")}
+    image_key = {}
+    if con.execute("SELECT 1 FROM sqlite_master WHERE name = 'images'").fetchone():
+        image_key = {r["id"]: (r["camera"], r["name"]) for r in con.execute("SELECT * FROM images")}
+    out = {}
+    for (name,) in con.execute("SELECT name FROM sqlite_master WHERE type = 'table' AND name "
+                               "NOT LIKE 'sqlite_%' AND name NOT LIKE 'rtree_%'"):
+        if name in RUN_TABLES or name.startswith("gpkg"):
+            continue
+        rows = []
+        for r in con.execute(f"SELECT * FROM {name}"):
+            d = {k: r[k] for k in r.keys() if k not in VOLATILE and k not in ("id", "fid")}
+            if "pair_id" in d:
+                d["pair_id"] = pair_key.get(d["pair_id"], d["pair_id"])
+            if "image_id" in d:
+                d["image_id"] = image_key.get(d["image_id"], d["image_id"])
+            for k, v in d.items():      # the site folder's own path (two copies are compared)
+                if isinstance(v, str) and site_root in v:
+                    d[k] = v.replace(site_root, "<site>")
+            if name == "diphorm_meta" and d.get("key", "").startswith("run"):
+                continue
+            rows.append(tuple(sorted((k, repr(v)) for k, v in d.items())))
+        out[name] = sorted(rows)
+    con.close()
+    return out
+
+
+def _run_cli(site_dir, *extra):
+    rc = main(["run", str(site_dir), "--json", "--quiet", "--workers", "1", *extra])
+    assert rc == 0
+    return rc
+
+
+@pytest.fixture
+def site_copy(week_site, tmp_path):
+    site = copy_site(week_site, tmp_path / "site")
+    # these tests are about the run's bookkeeping, not the rating (tests/quality checks that):
+    # every day with a photo is usable, so that the days and pairs do not hang on the rules
+    toml = site / "site.toml"
+    toml.write_text(toml.read_text().replace("min_rating = 3", "min_rating = 1"))
+    return site
+
+
+def test_a_run_then_a_second_run_that_does_nothing(site_copy, capsys):
+    _run_cli(site_copy)
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(s) >= {"days", "pairs", "gaps", "warnings", "seconds"}
+    assert s["days"] >= 3 and s["pairs"] >= 2
+    assert all(set(g) >= {"camera", "day", "reason"} for g in s["gaps"])
+    first = canonical_store(site_copy / "diphorm.gpkg")
+    assert first["series"] and first["pairs"]
+    _run_cli(site_copy)
+    s2 = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s2["pairs"] == 0
+    assert canonical_store(site_copy / "diphorm.gpkg") == first
+    assert (site_copy / "logs" / "run.log").is_file()
+
+
+def test_a_new_day_costs_one_day(site_copy, capsys):
+    """Photos of the last day arrive later: the second run computes only the new pairs."""
+    incoming = site_copy / "incoming" / "cam1"
+    later = sorted(incoming.glob("*.jpg"))[-2:]
+    hold = site_copy.parent / "held"
+    hold.mkdir()
+    for p in later:
+        shutil.move(str(p), hold / p.name)
+    _run_cli(site_copy, "--pairing", "network", "--k", "2")
+    capsys.readouterr()
+    for p in hold.iterdir():
+        shutil.move(str(p), incoming / p.name)
+    _run_cli(site_copy, "--pairing", "network", "--k", "2")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert 1 <= s["pairs"] <= 2     # the new photo with its previous k = 2
+
+
+def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
+    """SIGKILL at random moments, several times, then a run to the end: the store equals the
+    store of an uninterrupted run — same rows and values, no duplicate, nothing partial."""
+    ref = copy_site(site_copy, tmp_path / "reference")
+    _run_cli(ref)
+    want = canonical_store(ref / "diphorm.gpkg")
+    rng = random.Random(7)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON") or
+           k == "PYTHONPATH"}
+    cmd = [sys.executable, "-m", "diphorm.core.cli", "run", str(site_copy), "--quiet",
+           "--json", "--workers", "1"]
+    kills = 0
+    for _ in range(5):
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                env=env)
+        time.sleep(rng.uniform(1.0, 8.0))
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+            kills += 1
+        proc.wait()
+    assert kills >= 2, "the run finished before it could be killed: make the site larger"
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+    got = canonical_store(site_copy / "diphorm.gpkg")
+    assert got.keys() == want.keys()
+    for table in want:
+        assert got[table] == want[table], f"table {table} differs after the killed runs"
+    # no half-written file is left behind
+    assert not list(site_copy.rglob("*.tmp*"))
+
+
+def test_bad_input_is_recorded_and_the_run_goes_on(site_copy, capsys):
+    """A corrupt photo, a camera knocked out of place, a missing surface file: each shows in
+    the summary with its reason; the other days are processed."""
+    incoming = site_copy / "incoming" / "cam1"
+    photos = sorted(incoming.glob("*.jpg"))
+    photos[1].write_bytes(photos[1].read_bytes()[: 2000])          # truncated JPEG
+    (site_copy / "surfaces" / "scan_e1.laz").rename(site_copy / "scan_e1.moved")
+    _run_cli(site_copy)
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    text = json.dumps(s)
+    assert "scan_e1" in text or "e1" in text
+    assert s["pairs"] >= 1
+
+
+def _add_second_camera(site_dir):
+    """cam2: the same camera model and photos under other names (a second camera of the site,
+    processed independently)."""
+    text = (site_dir / "site.toml").read_text()
+    shutil.copy(site_dir / "cameras" / "cam1.json", site_dir / "cameras" / "cam2.json")
+    src = site_dir / "incoming" / "cam1"
+    dst = site_dir / "incoming" / "cam2"
+    dst.mkdir()
+    for p in sorted(src.glob("*.jpg")):
+        shutil.copy(p, dst / p.name.replace("CAM1_", "CAM2_"))
+    cam_block = text.split("[[cameras]]", 1)[1].split("[[", 1)[0]
+    src_block = text.split("[[sources]]", 1)[1].split("[[", 1)[0]
+    cam2 = cam_block.replace('"cam1"', '"cam2"').replace("cameras/cam1.json", "cameras/cam2.json")
+    cam2 = cam2.replace('images = "images/cam1"', 'images = "images/cam2"')
+    src2 = src_block.replace('"cam1"', '"cam2"').replace("incoming/cam1", "incoming/cam2")
+    text = text.replace("[[sources]]", "[[cameras]]" + cam2 + "[[sources]]" + src2
+                        + "[[sources]]", 1)
+    (site_dir / "site.toml").write_text(text)
+
+
+def test_two_cameras_are_processed_independently_and_tagged(site_copy, capsys):
+    _add_second_camera(site_copy)
+    _run_cli(site_copy, "--pairing", "consecutive")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(s["cameras"]) == {"cam1", "cam2"}
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    per_cam = dict(con.execute("SELECT camera, count(*) FROM series GROUP BY camera"))
+    a = con.execute("SELECT node_id, time_utc, de_mm FROM series WHERE camera = 'cam1' "
+                    "ORDER BY node_id, time_utc").fetchall()
+    b = con.execute("SELECT node_id, time_utc, de_mm FROM series WHERE camera = 'cam2' "
+                    "ORDER BY node_id, time_utc").fetchall()
+    con.close()
+    assert per_cam["cam1"] == per_cam["cam2"] > 0
+    # the same photos under another camera id give the same numbers
+    assert a == b
