@@ -14,6 +14,7 @@ from qgis.core import (
     QgsProcessingParameterString,
 )
 
+from ..diphorm_qgis.compat import NUMBER_INTEGER
 from .algorithm import DiphormAlgorithm
 
 PAIRINGS = ("site setting", "consecutive", "reference", "network")
@@ -22,7 +23,6 @@ PAIRINGS = ("site setting", "consecutive", "reference", "network")
 class RunMonitoringAlgorithm(DiphormAlgorithm):
     NAME = "runmonitoring"
     DISPLAY_NAME = "Run the monitoring (daily run of a site)"
-    GROUP = "Daily processing"
     GROUP_ID = "daily"
     HELP = (
         "Runs the whole monitoring chain of a site without user intervention (paper §2.2): "
@@ -71,7 +71,7 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
             defaultValue=0))
         self.addParameter(QgsProcessingParameterNumber(
             self.K, self.tr("Previous photos per photo (network pairing; 0 = site setting)"),
-            type=QgsProcessingParameterNumber.Integer, defaultValue=0, minValue=0,
+            type=NUMBER_INTEGER, defaultValue=0, minValue=0,
             maxValue=30))
         self.addOutput(QgsProcessingOutputFile(self.OUTPUT_STORE, self.tr("Site store")))
         self.addOutput(QgsProcessingOutputNumber(self.OUTPUT_PAIRS, self.tr("Pairs computed")))
