@@ -14,6 +14,7 @@ from qgis.core import (
     QgsProcessingParameterString,
 )
 
+from ..diphorm_qgis.compat import FILE_FOLDER, NUMBER_DOUBLE, NUMBER_INTEGER
 from .algorithm import DiphormAlgorithm
 
 MODELS = ("rotation", "homography", "similarity", "translation")
@@ -23,8 +24,7 @@ PHOTO_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff")
 class StabiliseImagesAlgorithm(DiphormAlgorithm):
     NAME = "stabiliseimages"
     DISPLAY_NAME = "Stabilise photos (camera motion on stable anchors)"
-    GROUP = "Image correlation"
-    GROUP_ID = "correlation"
+    GROUP_ID = "daily"
     HELP = (
         "Measures how the fixed camera turned between a reference photo and each later photo "
         "of a folder (paper §2.2, §3.3): wind on the mast, the box warming in the sun, the "
@@ -69,7 +69,7 @@ class StabiliseImagesAlgorithm(DiphormAlgorithm):
             self.REFERENCE, self.tr("Reference photo (undistorted)")))
         self.addParameter(QgsProcessingParameterFile(
             self.FOLDER, self.tr("Folder of later photos (undistorted, same camera)"),
-            behavior=QgsProcessingParameterFile.Folder))
+            behavior=FILE_FOLDER))
         self.addParameter(QgsProcessingParameterFile(
             self.STABLE_MASK, self.tr("Stable-anchor mask image (non-zero = stable ground)")))
         self.addParameter(QgsProcessingParameterFile(
@@ -77,20 +77,20 @@ class StabiliseImagesAlgorithm(DiphormAlgorithm):
         self.addParameter(QgsProcessingParameterEnum(
             self.MODEL, self.tr("Motion model"), options=list(MODELS), defaultValue=0))
         self.addParameter(QgsProcessingParameterNumber(
-            self.PATCH, self.tr("Anchor patch size (px)"), QgsProcessingParameterNumber.Integer,
+            self.PATCH, self.tr("Anchor patch size (px)"), NUMBER_INTEGER,
             40, minValue=5))
         self.addParameter(QgsProcessingParameterNumber(
             self.SPACING, self.tr("Anchor grid spacing (px)"),
-            QgsProcessingParameterNumber.Integer, 40, minValue=1))
+            NUMBER_INTEGER, 40, minValue=1))
         self.addParameter(QgsProcessingParameterNumber(
             self.SEARCH, self.tr("Search radius around the coarse estimate (px)"),
-            QgsProcessingParameterNumber.Integer, 16, minValue=1))
+            NUMBER_INTEGER, 16, minValue=1))
         self.addParameter(QgsProcessingParameterNumber(
             self.MAX_SHIFT, self.tr("Recalibrate beyond this image motion (px)"),
-            QgsProcessingParameterNumber.Double, 10.0, minValue=0.01))
+            NUMBER_DOUBLE, 10.0, minValue=0.01))
         self.addParameter(QgsProcessingParameterNumber(
             self.DRIFT, self.tr("Drift warning beyond this steady turn (°/day)"),
-            QgsProcessingParameterNumber.Double, 0.005, minValue=1e-6))
+            NUMBER_DOUBLE, 0.005, minValue=1e-6))
         self.addParameter(QgsProcessingParameterString(
             self.TIMEZONE, self.tr("Time zone of the photos' EXIF times"), defaultValue="UTC"))
         self.addParameter(QgsProcessingParameterFileDestination(

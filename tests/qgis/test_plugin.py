@@ -20,6 +20,7 @@ EXPECTED_ALGORITHMS = {
     "diphorm:undistortimages": "daily",
     "diphorm:imagedisplacement": "daily",
     "diphorm:projectdisplacements": "daily",
+    "diphorm:stabiliseimages": "daily",
     "diphorm:runmonitoring": "daily",
 }
 
