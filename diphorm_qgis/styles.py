@@ -15,7 +15,9 @@ In an algorithm (``process``), for every output layer it writes::
 
     from ..diphorm_qgis.styles import style_output
     style_output(context, out_path, "nodes3d")            # when the user asked to load it
-    style_output(context, out_path, "arrows", temporal_field="date")   # and animate it
+    style_output(context, arrows_path, "arrows")          # core.products.write_arrows
+    style_output(context, series_path, "nodes3d", temporal_field="time_utc")
+                                                          # write_node_series: animated by day
 
 ``style_output`` does nothing when the output will not be loaded (``qgis_process``, a batch
 without "open output"), so it is safe to call always. A layer already in a project is styled
