@@ -1,6 +1,6 @@
 """Eulerian-grid correlation of two images (paper §2.2, §3.3): search, refinement, statuses.
 
-Work runs on a pool of ``DicParams.n_workers`` threads (numpy, BLAS, scipy.fft and OpenCV
+Work runs on a pool of ``DicParams.n_workers`` threads (numpy, BLAS and OpenCV
 release the GIL): first the image-wide filters in horizontal strips, then the nodes in blocks of
 ``DicParams.block`` — the seeds (every ``seed_step``-th node along x and y), then the nodes
 between them, started from the seeds and searched only when IC-GN does not confirm that start.
@@ -17,14 +17,14 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import CancelledError, InputError
-from ..io.images import read_image, to_grey
-from ._icgn import icgn_translation
+from ..io.images import read_grey, read_image, to_grey
+from ._icgn import icgn_affine, icgn_translation
 from ._interp import gauss_kernel, mirror_pad, prefilter_kernel, sep_filter
 from ._params import DicParams
-from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, PERCENTILE, DicResult
+from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, OUTLIER, PERCENTILE, DicResult
 from ._search import parabola_offset, zncc_search
 
-__all__ = ["grid_layout", "match_files", "match_grid"]
+__all__ = ["apply_filters", "grid_layout", "match_files", "match_grid", "median_test"]
 
 Initial = Union[None, np.ndarray, Callable[[np.ndarray, np.ndarray], np.ndarray]]
 
@@ -63,11 +63,43 @@ def _grey(image, name: str) -> tuple[np.ndarray, float, float]:
         raise InputError(f"{name} image has dtype {a.dtype}; expected uint8, uint16 or float")
     scale = 257.0 if a.dtype == np.uint16 else 1.0
     g = to_grey(a)
+    return g, scale, _mean(g, name)
+
+
+def _mean(g: np.ndarray, name: str) -> float:
     # The float64 sum is finite exactly when every pixel is (no overflow from float32 values).
     mean = float(g.mean(dtype=np.float64)) if g.size else 0.0
     if not np.isfinite(mean):
         raise InputError(f"{name} image contains NaN or infinite values")
-    return g, scale, mean
+    return mean
+
+
+def _gradient_images(ref: np.ndarray, dfm: np.ndarray, scale: float):
+    """The images the ``"gradient"`` similarity correlates: the Laplacian of the log-intensity,
+    band-passed (a difference of Gaussians, σ = 1 and 3 px).
+
+    A shadow, a change of sun or wet rock multiplies the grey levels by a slowly varying
+    factor S: log I = log S + log R, and the band-pass removes log S except along a sharp
+    shadow edge, while it keeps the ground's texture R. Each result is rescaled to the
+    standard deviation of its source, so ``texture_min`` keeps its meaning in grey levels.
+    Returns the two float32 images and their means.
+    """
+    k1, k3 = gauss_kernel(1.0), gauss_kernel(3.0)
+    out = []
+    for img in (ref, dfm):
+        # The offset (a tenth of the mean grey level) keeps the quantisation noise of the darkest
+        # pixels from being blown up by the logarithm.
+        offset = 0.1 * float(img.mean(dtype=np.float64)) + scale
+        lg = np.log(np.maximum(img, 0.0) + np.float32(offset))
+        band = sep_filter(lg, k1, k1)
+        band -= sep_filter(lg, k3, k3)
+        del lg
+        std_b = float(band.std(dtype=np.float64))
+        if std_b > 0:
+            band *= np.float32(float(img.std(dtype=np.float64)) / std_b)
+        out.append(band)
+    return out[0], out[1], (float(out[0].mean(dtype=np.float64)),
+                            float(out[1].mean(dtype=np.float64)))
 
 
 def _initial_array(initial: Initial, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -184,10 +216,7 @@ def _refine(img: _Images, top, left, p: DicParams, u0, v0, iters):
     u, v, ncc, sigma, ok = icgn_translation(
         img.ref_s, img.gx, img.gy, img.coef, top, left, p.patch, u0, v0, order=img.order,
         max_iter=iters, tol_px=p.tol_px, pad=img.pad, values=img.values)
-    # The Gaussian pre-smoothing correlates the residuals over ≈ 4πσ² px, so the patch holds
-    # that many times fewer independent residuals than pixels: inflate the variance by it.
-    sigma = sigma * np.sqrt(max(1.0, 4.0 * np.pi * float(p.smooth_sigma) ** 2))
-    return u, v, ncc, sigma, ok
+    return u, v, ncc, sigma * _sigma_inflation(p), ok
 
 
 def _inside(shape, top, left, patch, u, v):
@@ -363,8 +392,17 @@ def _predict(idx, rows, cols, step, u, v, status):
     out = np.full((idx.size, 2), np.nan)
     for col, a in enumerate((u, v)):
         vals = np.where(have, a[np.maximum(cand, 0)], np.nan)[some]
-        out[some, col] = np.nanmedian(vals, axis=1)
+        out[some, col] = _nanmedian_rows(vals)
     return out
+
+
+def _nanmedian_rows(vals: np.ndarray) -> np.ndarray:
+    """Median of the finite values of each row (each row has at least one). ``np.nanmedian``
+    would import ``numpy.ma`` for these short rows."""
+    k = np.isfinite(vals).sum(axis=1)
+    srt = np.sort(vals, axis=1)  # NaN last
+    rows = np.arange(vals.shape[0])
+    return 0.5 * (srt[rows, (k - 1) // 2] + srt[rows, k // 2])
 
 
 def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | None = None,
@@ -406,16 +444,24 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
         If ``is_cancelled()`` returned True.
     """
     t0 = time.perf_counter()
+    ref, scale, ref_mean = _grey(reference, "reference")
+    dfm, _, dfm_mean = _grey(deformed, "deformed")
+    return _match_grey(ref, dfm, scale, (ref_mean, dfm_mean), params, mask, initial, progress,
+                       is_cancelled, t0)
+
+
+def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0):
+    """:func:`match_grid` on float32 grey images (``scale``: 257 for 16-bit sources)."""
     if params is None:
         params = DicParams()
     if not isinstance(params, DicParams):
         raise TypeError(f"params must be a DicParams, got {type(params).__name__}")
-    ref, scale, ref_mean = _grey(reference, "reference")
-    dfm, _, dfm_mean = _grey(deformed, "deformed")
     if ref.shape != dfm.shape:
         raise InputError(f"reference and deformed images differ in size: {ref.shape[1]}×"
                          f"{ref.shape[0]} px vs {dfm.shape[1]}×{dfm.shape[0]} px (W×H)")
     h, w = ref.shape
+    if params.similarity == "gradient":
+        ref, dfm, means = _gradient_images(ref, dfm, scale)
     if mask is not None:
         mask = np.asarray(mask)
         if mask.shape != (h, w):
@@ -436,6 +482,7 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
     ncc = np.full(n, np.nan)
     sigma = np.full(n, np.nan)
     status = np.full(n, OK, dtype=np.int8)
+    affine = np.zeros(n, bool)
 
     todo = np.ones(n, bool)
     if mask is not None:
@@ -476,7 +523,7 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
                 raise
 
         with ThreadPoolExecutor(max_workers=params.n_workers) as pool:
-            img = _Images(ref, dfm, params, pool, (ref_mean, dfm_mean))
+            img = _Images(ref, dfm, params, pool, means)
             report(5)
             step = params.seed_step
             if params.refine == "icgn" and img.coarse and step > 1:
@@ -490,16 +537,137 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
                             _predict(others, rows, cols, step, u, v, status))
             else:
                 run_all(pool, idx, _match_block)
-    # Percentile filter on the modulus of the ok nodes (paper §3.3).
+            if params.shape == "affine":
+                affine = _affine_pass(img, params, pool, top, left, u, v, ncc, sigma, status,
+                                      rows, cols, is_cancelled)
+    extra = {"affine": affine} if params.shape == "affine" else {}
+    apply_filters(u, v, status, (rows, cols), params)
+    report(100)
+    return DicResult(x=x.astype(np.float64), y=y.astype(np.float64), u=u, v=v, ncc=ncc,
+                     sigma=sigma, status_code=status, shape=(rows, cols), params=params,
+                     seconds=time.perf_counter() - t0, extra=extra)
+
+
+def _neighbour_gradients(u, v, good, rows, cols, spacing) -> np.ndarray:
+    """Displacement gradients ``(u_x, u_y, v_x, v_y)`` (n, 4) from the grid neighbours:
+    central differences of the ``good`` nodes, else one-sided, else 0."""
+    out = np.zeros((u.size, 4))
+    for k, comp in enumerate((u, v)):
+        g = np.where(good, comp, np.nan).reshape(rows, cols)
+        for j, axis in enumerate((1, 0)):
+            pad = [(0, 0), (0, 0)]
+            pad[axis] = (1, 1)
+            e = np.pad(g, pad, constant_values=np.nan)
+            sl = [slice(None), slice(None)]
+            sl[axis] = slice(2, None)
+            nxt = e[tuple(sl)]
+            sl[axis] = slice(None, -2)
+            prv = e[tuple(sl)]
+            est = (nxt - prv) / (2.0 * spacing)
+            for alt in ((nxt - g) / spacing, (g - prv) / spacing):
+                est = np.where(np.isfinite(est), est, alt)
+            out[:, 2 * k + j] = np.where(np.isfinite(est), est, 0.0).ravel()
+    return out
+
+
+def _affine_pass(img: _Images, p: DicParams, pool, top, left, u, v, ncc, sigma, status, rows,
+                 cols, is_cancelled) -> np.ndarray:
+    """Refine with the affine shape function the nodes where the neighbours show strain.
+
+    Fast path: a node keeps its translation result unless its grid neighbours say that its
+    displacement changes by more than ``affine_min_px`` across the patch, or it missed
+    ``ncc_min`` by less than 0.2 (strain decorrelates a translation-only patch). Returns the
+    mask of the nodes whose (u, v, ncc, sigma) now come from the affine refinement.
+    """
+    with np.errstate(invalid="ignore"):
+        grads = _neighbour_gradients(u, v, status == OK, rows, cols, p.spacing)
+        change = np.abs(grads).max(axis=1) * (p.patch - 1)
+        near = (status == LOW_NCC) & (ncc >= p.ncc_min - 0.2)
+    cand = np.flatnonzero(np.isfinite(u) & np.isfinite(v) & (
+        ((status == OK) & (change > p.affine_min_px)) | near))
+    done = np.zeros(u.size, bool)
+
+    def one(b):
+        if is_cancelled is not None and is_cancelled():
+            raise CancelledError("image correlation cancelled")
+        p0 = np.column_stack([u[b], v[b], grads[b]])
+        pa, na, sa, oka = icgn_affine(img.ref_s, img.gx, img.gy, img.coef, top[b], left[b],
+                                      p.patch, p0, order=img.order, max_iter=p.max_iter,
+                                      tol_px=p.tol_px, pad=img.pad)
+        return b, pa, na, sa * _sigma_inflation(p), oka
+
+    futures = [pool.submit(one, cand[i:i + p.block]) for i in range(0, cand.size, p.block)]
+    for fut in futures:
+        b, pa, na, sa, oka = fut.result()
+        with np.errstate(invalid="ignore"):
+            take = (oka & _inside(img.dfm.shape, top[b], left[b], p.patch, pa[:, 0], pa[:, 1])
+                    & (np.hypot(pa[:, 0] - u[b], pa[:, 1] - v[b]) <= 1.0)
+                    & (na >= np.nan_to_num(ncc[b], nan=-2.0) - 2e-3))
+        k = b[take]
+        u[k], v[k], ncc[k], sigma[k] = pa[take, 0], pa[take, 1], na[take], sa[take]
+        status[k[(status[k] == LOW_NCC) & (ncc[k] >= p.ncc_min)]] = OK
+        done[k] = True
+    return done
+
+
+def apply_filters(u, v, status, shape, params: DicParams) -> None:
+    """Post-filters of the ok nodes, in place: the normalised median test (status
+    ``outlier``), then the paper's percentile filter on the modulus (status ``percentile``)."""
     ok = status == OK
+    if params.median_threshold > 0 and ok.sum() > 1:
+        status[median_test(u, v, ok, shape, params.median_threshold,
+                           params.median_eps_px)] = OUTLIER
+        ok = status == OK
+    # Percentile filter on the modulus of the ok nodes (paper §3.3).
     if params.percentile < 100.0 and ok.sum() > 1:
         mod = np.hypot(u, v)
         limit = np.percentile(mod[ok], params.percentile)
         status[ok & (mod > limit)] = PERCENTILE
-    report(100)
-    return DicResult(x=x.astype(np.float64), y=y.astype(np.float64), u=u, v=v, ncc=ncc,
-                     sigma=sigma, status_code=status, shape=(rows, cols), params=params,
-                     seconds=time.perf_counter() - t0)
+
+
+def median_test(u, v, good, shape, threshold: float = 2.0, eps_px: float = 0.1,
+                min_neighbours: int = 3) -> np.ndarray:
+    """Normalised median test (Westerweel & Scarano 2005) on a grid of vectors.
+
+    For each ``good`` node, the median ``U_m`` of its ``good`` neighbours among the 8 around
+    it and the median ``r_m`` of their residuals ``|U_i − U_m|`` give, per component, the
+    normalised residual ``|U_0 − U_m| / (r_m + ε)``; the node fails when the norm of the two
+    components' residuals exceeds ``threshold``. ``ε`` (px) is the fluctuation accepted as
+    noise where the neighbours agree exactly. Nodes with fewer than ``min_neighbours`` good
+    neighbours are not tested.
+
+    Returns the boolean mask (N,) of the failing nodes.
+    """
+    rows, cols = shape
+    n = rows * cols
+    offsets = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
+    with np.errstate(invalid="ignore"):
+        res2 = np.zeros((rows, cols))
+        count = None
+        for comp in (u, v):
+            g = np.where(good, comp, np.nan).reshape(rows, cols)
+            e = np.pad(g, 1, constant_values=np.nan)
+            nb = np.stack([e[1 + dy:1 + dy + rows, 1 + dx:1 + dx + cols]
+                           for dy, dx in offsets], axis=-1)
+            finite = np.isfinite(nb)
+            count = finite.sum(axis=-1)
+            testable = count >= min_neighbours
+            um = np.full((rows, cols), np.nan)
+            rm = np.full((rows, cols), np.nan)
+            if testable.any():
+                vals = nb[testable]
+                med = _nanmedian_rows(vals)
+                um[testable] = med
+                rm[testable] = _nanmedian_rows(np.abs(vals - med[:, None]))
+            res2 += ((g - um) / (rm + eps_px)) ** 2
+        fail = np.sqrt(res2) > threshold
+    return (fail & np.isfinite(res2)).reshape(n) & np.asarray(good, bool).reshape(n)
+
+
+def _sigma_inflation(p: DicParams) -> float:
+    # The Gaussian pre-smoothing correlates the residuals over ≈ 4πσ² px, so the patch holds
+    # that many times fewer independent residuals than pixels: inflate the variance by it.
+    return float(np.sqrt(max(1.0, 4.0 * np.pi * float(p.smooth_sigma) ** 2)))
 
 
 def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=None,
@@ -513,17 +681,29 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
         Unreadable files, images of different sizes, a mask of the wrong size (the message
         names the file), and every error of :func:`match_grid`.
     """
-    ref = read_image(ref_path, grey=False)
-    dfm = read_image(def_path, grey=False)
-    if ref.shape[:2] != dfm.shape[:2]:
+    t0 = time.perf_counter()
+    # Both photos (and the mask) are decoded at once, each straight to float32 grey in its
+    # own thread (OpenCV's decoders release the GIL).
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        fut_ref = pool.submit(_load, ref_path, "reference")
+        fut_dfm = pool.submit(_load, def_path, "deformed")
+        fut_mask = pool.submit(read_image, mask_path, grey=False) if mask_path else None
+        ref, scale, ref_mean = fut_ref.result()
+        dfm, _, dfm_mean = fut_dfm.result()
+        m = fut_mask.result() if fut_mask is not None else None
+    if ref.shape != dfm.shape:
         raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} px, "
                          f"{def_path} is {dfm.shape[1]}×{dfm.shape[0]} px")
     mask = None
-    if mask_path is not None:
-        m = read_image(mask_path, grey=True)
-        if m.shape != ref.shape[:2]:
+    if m is not None:
+        if m.shape[:2] != ref.shape:
             raise InputError(f"mask {mask_path} is {m.shape[1]}×{m.shape[0]} px but the images are "
                              f"{ref.shape[1]}×{ref.shape[0]} px; draw the mask on the reference")
-        mask = m > 0
-    return match_grid(ref, dfm, params, mask=mask, initial=initial, progress=progress,
-                      is_cancelled=is_cancelled)
+        mask = m > 0 if m.ndim == 2 else (m > 0).any(axis=2)
+    return _match_grey(ref, dfm, scale, (ref_mean, dfm_mean), params, mask, initial, progress,
+                       is_cancelled, t0)
+
+
+def _load(path, name: str):
+    grey, scale = read_grey(path)
+    return grey, scale, _mean(grey, name)
