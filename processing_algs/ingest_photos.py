@@ -14,7 +14,6 @@ from .algorithm import DiphormAlgorithm
 class IngestPhotosAlgorithm(DiphormAlgorithm):
     NAME = "ingestphotos"
     DISPLAY_NAME = "Ingest new photos"
-    GROUP = "Daily monitoring"
     GROUP_ID = "daily"
     HELP = (
         "Collects the day's photos of every camera of a site from the sources its site.toml "

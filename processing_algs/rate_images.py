@@ -26,7 +26,6 @@ COLUMNS = (("camera", str), ("image", str), ("time_utc", str), ("rating", int),
 class RateImagesAlgorithm(DiphormAlgorithm):
     NAME = "rateimages"
     DISPLAY_NAME = "Rate photo quality"
-    GROUP = "Daily monitoring"
     GROUP_ID = "daily"
     HELP = (
         "Rates every photo 1–5 with a reason, on the paper's scale (§2.2, §3.3): 1 = "

@@ -20,7 +20,6 @@ GAP_COLUMNS = (("camera", str), ("day", str), ("reasons", str))
 class SelectDailyImagesAlgorithm(DiphormAlgorithm):
     NAME = "selectdailyimages"
     DISPLAY_NAME = "Select the best photo of each day"
-    GROUP = "Daily monitoring"
     GROUP_ID = "daily"
     HELP = (
         "Keeps, for every camera and local day (the site's time zone), the best-rated photo "
