@@ -26,7 +26,7 @@ import numpy as np
 
 from .surface import DepthMap
 
-__all__ = ["NODE3D_FIELDS", "Nodes3D", "project_nodes"]
+__all__ = ["NODE3D_FIELDS", "PROJECTION_METHODS", "Nodes3D", "project_nodes"]
 
 #: Attribute names of a projected node, in the order of the GeoPackage layer.
 NODE3D_FIELDS = (
@@ -89,6 +89,23 @@ class Nodes3D:
         }
 
 
+def _tangent_plane_end(depth_map: DepthMap, x, y, xe, ye, start) -> np.ndarray:
+    """Where the ray of ``(xe, ye)`` meets the tangent plane of the surface at ``start``."""
+    from .surface._depthmap import VALID, _bilinear
+
+    ok = depth_map.valid == VALID
+    n = np.stack([_bilinear(np.where(ok, depth_map.normal[..., k], np.nan), x, y)
+                  for k in range(3)], axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        ray = depth_map.rays_cam(xe, ye) @ depth_map.camera.R      # world direction
+        C = depth_map.camera.centre
+        t = np.einsum("ij,ij->i", n, start - C) / np.einsum("ij,ij->i", n, ray)
+        end = C + t[:, None] * ray
+    end[~np.isfinite(t) | (t <= 0)] = np.nan
+    return end
+
+
 def _column(nodes, name: str, default=None) -> np.ndarray:
     if hasattr(nodes, name):
         val = getattr(nodes, name)
@@ -102,7 +119,12 @@ def _column(nodes, name: str, default=None) -> np.ndarray:
     return np.asarray(val)
 
 
-def project_nodes(nodes, depth_map: DepthMap, theta_max_deg: float = 70.0) -> Nodes3D:
+#: Ways of finding the end point of a displacement (see :func:`project_nodes`).
+PROJECTION_METHODS = ("plane", "depth")
+
+
+def project_nodes(nodes, depth_map: DepthMap, theta_max_deg: float = 70.0,
+                  method: str = "plane") -> Nodes3D:
     """Project 2D node displacements onto the depth map.
 
     Parameters
@@ -114,6 +136,13 @@ def project_nodes(nodes, depth_map: DepthMap, theta_max_deg: float = 70.0) -> No
         Depth map of the reference image's camera and the surface epoch of the reference date.
     theta_max_deg : float
         Nodes seen more obliquely than this get status ``theta``.
+    method : {"plane", "depth"}
+        ``plane`` (default): the end point is the ray of ``(x + u, y + v)`` cut by the surface's
+        tangent plane at the start point (its depth-map normal) — exact on a plane, second
+        order in the displacement on a curved surface, and blind to depth edges near the end
+        point (a ridge, a block, a vegetation edge a pixel away would otherwise turn a
+        fraction of a pixel into metres). ``depth``: the depth map sampled at the end point
+        too (the first version).
 
     Returns
     -------
@@ -132,8 +161,15 @@ def project_nodes(nodes, depth_map: DepthMap, theta_max_deg: float = 70.0) -> No
     if not 0 < theta_max_deg <= 90:
         raise ValueError("theta_max_deg must be in (0, 90]")
 
+    if method not in PROJECTION_METHODS:
+        raise ValueError(f"method must be one of {PROJECTION_METHODS}, got {method!r}")
     start = depth_map.sample_xyz(x, y)
-    end = depth_map.sample_xyz(x + np.nan_to_num(u, nan=np.inf), y + np.nan_to_num(v, nan=np.inf))
+    xe = x + np.nan_to_num(u, nan=np.inf)
+    ye = y + np.nan_to_num(v, nan=np.inf)
+    if method == "depth":
+        end = depth_map.sample_xyz(xe, ye)
+    else:
+        end = _tangent_plane_end(depth_map, x, y, xe, ye, start)
     theta = depth_map.sample("theta_deg", x, y)
     gsd = depth_map.sample("gsd_m", x, y)
     d_mm = (end - start) * 1000.0

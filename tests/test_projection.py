@@ -116,3 +116,40 @@ def test_nodes3d_geopackage_pointz_in_site_crs(slope, tmp_path):
     assert np.allclose([g.x for g in geo], res.E[res.status == "ok"], atol=1e-6)
     assert np.allclose([g.z for g in geo], res.H[res.status == "ok"], atol=1e-6)
     assert gdf.geometry.iloc[-1] is None or gdf.geometry.iloc[-1].is_empty  # the no_depth node
+
+
+def test_a_depth_edge_next_to_the_end_point_does_not_turn_pixels_into_metres():
+    """A near wall in front of a far slope: nodes on the wall just beside its edge move by
+    0.6 px towards the edge. Sampling the depth map at the end point lands on the far slope
+    (tens of metres behind); the tangent plane at the start keeps the true 3D vector."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(5)
+    near = plane_points(np.array([E0 - 20, N0 + 40, H0 - 10]), np.array([1.0, 0, 0]),
+                        np.array([0, 0, 1.0]), 20, 30, 0.05, rng)     # a wall facing north
+    far = plane_points(np.array([E0 - 60, N0 + 140, H0 - 30]), np.array([1.0, 0, 0]),
+                       np.array([0, 0, 1.0]), 120, 80, 0.25, rng)
+    cam = look_at((E0, N0, H0), (E0, N0 + 60, H0), 400, 200, 160)
+    dm = build_depth_map(cam, PointSurface(np.vstack([near, far]), crs=cam.crs))
+    # the wall's right edge in the image, along the middle row
+    row = 100
+    depth_row = dm.depth[row]
+    near_cols = np.flatnonzero(depth_row < 50)
+    edge = int(near_cols.max())
+    x = np.array([edge - 0.4, edge - 0.2, float(edge)])      # within half a pixel of the edge
+    y = np.full(x.size, float(row))
+    nodes = {"x": x, "y": y, "u": np.full(x.size, 0.6), "v": np.zeros(x.size),
+             "sigma": np.full(x.size, 0.05), "status": np.array(["ok"] * x.size, dtype=object)}
+    # the 0.6 px shift takes every end point past the edge, onto the far slope
+    res_plane = project_nodes(nodes, dm, method="plane")
+    res_depth = project_nodes(nodes, dm, method="depth")
+    # on the wall (40 m away, 400 px focal): 0.6 px ≈ 0.6 · 40 / 400 m = 60 mm east
+    want = 0.6 * 40.0 / 400.0 * 1000.0
+    ok = res_plane.status == "ok"
+    assert ok.all()
+    assert np.allclose(res_plane.de_mm, want, rtol=0.05)
+    assert np.all(np.abs(res_plane.dn_mm) < 2.0)
+    # sampling the depth map there mixes the wall with the slope 100 m behind: metres
+    assert np.nanmax(res_depth.mag_mm) > 10 * want
+    with pytest.raises(ValueError, match="method"):
+        project_nodes(nodes, replace(dm), method="nearest")
