@@ -114,7 +114,7 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         gsd = float(np.nanmedian(nodes["gsd_m"])) if len(nodes) else 1.0
         spacing_px = float(site.dic.get("spacing", 40))
         spacing_m = spacing_px * gsd
-        for item in what:
+        for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
             if item == "raster":
                 res.update(_rasters(site, cam_entry, period_xy, odir, tag, t_to, spacing_px,
                                     spacing_m))
@@ -257,15 +257,34 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
         ("roi_curves_png", "Cumulative displacement of the ROIs with their phases"),
         ("roi_violins_png", "Monthly distributions of the node displacements per ROI"),
         ("compare_png", "DIPHORM against the RTS targets")) if k in res]
+    import json
+
+    import pandas as pd
+
+    tables = []
+    if "roi_stats_csv" in res:
+        st = pd.read_csv(res["roi_stats_csv"])
+        keep = [c for c in ("roi", "n", "mean_mm", "azimuth_deg", "plunge_deg", "median_mm",
+                            "p01_mm", "p99_mm", "std_mm", "vel_mm_d") if c in st.columns]
+        tables.append(("ROI statistics of the period (mm, mm/day, degrees)",
+                       st[keep].round(2)))
+    if "roi_phases_csv" in res:
+        tables.append(("ROI phases (piecewise-linear fit, velocities in mm/day)",
+                       pd.read_csv(res["roi_phases_csv"]).round(2)))
+    if "compare_json" in res:
+        m = json.loads(Path(res["compare_json"]).read_text())
+        rows = [{"target": k, **{kk: v.get(kk) for kk in ("rmse_mm", "bias_mm", "r", "n")}}
+                for k, v in {**m["targets"], "overall": m["overall"]}.items()]
+        tables.append(("DIPHORM against the RTS targets (mm)", rows))
     events = store.query("SELECT camera, day, kind, reason FROM run_events WHERE camera = ? "
                          "AND kind = 'gap' GROUP BY day, reason ORDER BY day", (cam,))
     gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
     content = ReportContent(
-        title=f"DIPHORM monitoring report — {site.name}",
+        title="DIPHORM monitoring report",
         site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
         summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
                  "from the daily photos (DIPHORM). Products of this period are listed below."),
-        figures=figures, gaps=gaps,
+        figures=figures, gaps=gaps, tables=tables,
         method=("Photos are rated for quality, the best of each day is selected, undistorted, "
                 "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
                 "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "

@@ -166,7 +166,8 @@ class _PdfWriter:
         self.flush()
         self.fig = new_figure(*_A4, layout=None)   # axes placed by hand
         self.page += 1
-        self.fig.text(0.07, 0.975, self.header, fontsize=7, color="#666", va="top")
+        header = self.header if len(self.header) <= 120 else self.header[:119] + "…"
+        self.fig.text(0.07, 0.975, header, fontsize=7, color="#666", va="top")
         self.fig.text(0.93, 0.975, f"page {self.page}", fontsize=7, color="#666", va="top",
                       ha="right")
         self.y = 0.94
@@ -181,9 +182,11 @@ class _PdfWriter:
             self._new_page()
 
     def heading(self, text: str, size: float = 13):
-        self._need(0.06)
-        self.fig.text(0.07, self.y, text, fontsize=size, weight="bold", va="top")
-        self.y -= 0.018 * size / 10 + 0.012
+        # a long title wraps inside the text width (about 95 characters at 9 pt)
+        for line in textwrap.wrap(text, max(20, int(95 * 9 / size))):
+            self._need(0.06)
+            self.fig.text(0.07, self.y, line, fontsize=size, weight="bold", va="top")
+            self.y -= 0.018 * size / 10 + 0.012
 
     def paragraph(self, text: str, size: float = 9):
         for para in [p for p in text.split("\n\n") if p.strip()]:
