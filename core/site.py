@@ -88,7 +88,8 @@ RUN_KEYS = {
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
-            "targets", "dic", "projection", "quality", "stabilise", "run", "truth", "generator"}
+            "targets", "dic", "projection", "quality", "stabilise", "run", "warning", "truth",
+            "generator"}
 
 
 @dataclass
@@ -478,6 +479,9 @@ def load_site(path, check_files: bool = True) -> Site:
         targets["series"] = ck.path_key(targets, "series", "targets", required=False)
         ck.typed(targets, "id_field", (str,), "targets", required=False)
 
+    # [warning] (velocity/acceleration thresholds per level, windows): its values are checked
+    # where the run builds them (diphorm.core.pipeline.warning_thresholds)
+    ck.typed(doc, "warning", (dict,), "", required=False)
     truth = ck.typed(doc, "truth", (dict,), "", required=False)
     generator = ck.typed(doc, "generator", (dict,), "", required=False)
     return Site(

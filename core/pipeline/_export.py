@@ -187,9 +187,17 @@ def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
     return out
 
 
-def _rois(site, series, nodes, period, odir, tag):
+def _read_rois(site):
+    """The site's ROI polygons and their id field."""
     import geopandas as gpd
 
+    layer = site.rois.get("layer")
+    rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
+        gpd.read_file(site.rois["file"])
+    return rois, site.rois.get("id_field", "roi")
+
+
+def _rois(site, series, nodes, period, odir, tag):
     from ..analysis import (
         fit_piecewise_linear,
         monthly_distributions,
@@ -199,10 +207,7 @@ def _rois(site, series, nodes, period, odir, tag):
     )
     from ..products import write_roi_products
 
-    layer = site.rois.get("layer")
-    rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
-        gpd.read_file(site.rois["file"])
-    idf = site.rois.get("id_field", "roi")
+    rois, idf = _read_rois(site)
     membership = nodes_in_rois(nodes, rois, id_field=idf)
     stats = roi_statistics(period, membership, nodes)
     curves, fits = {}, {}

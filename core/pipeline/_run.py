@@ -63,6 +63,7 @@ class RunReport:
     gaps: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
     failed: list = field(default_factory=list)
+    alerts: list = field(default_factory=list)
     cameras: dict = field(default_factory=dict)
     seconds: float = 0.0
     dry_run: bool = False
@@ -71,6 +72,7 @@ class RunReport:
     def to_dict(self) -> dict:
         return {"days": self.days, "pairs": self.pairs, "pairs_planned": self.pairs_planned,
                 "gaps": self.gaps, "warnings": self.warnings, "failed": self.failed,
+                "alerts": self.alerts,
                 "cameras": self.cameras, "seconds": round(self.seconds, 2),
                 "dry_run": self.dry_run, "run_id": self.run_id}
 
@@ -367,6 +369,14 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report)
     _drift(site, store, cam_id, photos, report)
+    if creport.get("series_rows") or creport.get("pairs_computed"):
+        from ._warning import detect_camera_collapses, update_warnings
+
+        say = progress_text or (lambda s: None)
+        say(f"{cam_id}: collapse detection")
+        detect_camera_collapses(site, store, cam_id, photos, report)
+        say(f"{cam_id}: early warning")
+        update_warnings(site, store, cam_id, report)
 
 
 def _drift(site, store, cam_id, photos, report) -> None:

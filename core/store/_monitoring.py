@@ -222,6 +222,13 @@ def write_series(store, camera: str, pairing: str, rows) -> None:
             "INSERT INTO series (camera, node_id, epoch, time_utc, day, de_mm, dn_mm, dz_mm, "
             "mag_mm, sigma_mm, vel_mm_d, interpolated, restart, status, pairing) VALUES "
             "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+        # nodes inside a recorded collapse keep their flag through a rewrite
+        if conn.execute("SELECT 1 FROM sqlite_master WHERE name = 'collapses'").fetchone():
+            for t_after, nodes in [(r[0], _json.loads(r[1] or "[]")) for r in conn.execute(
+                    "SELECT time_after_utc, nodes FROM collapses WHERE camera = ?", (camera,))]:
+                conn.executemany(
+                    "UPDATE series SET status = 'collapse' WHERE camera = ? AND node_id = ? "
+                    "AND time_utc >= ?", [(camera, int(n), t_after) for n in nodes])
 
 
 def start_run(store, version: str, settings_hash: str, command: str, started_utc: str) -> int:
@@ -349,3 +356,87 @@ def pair_motions(store, camera: str) -> list:
         d["params"] = _json.loads(d["params"]) if d["params"] else {}
         out.append(d)
     return out
+
+
+def migration_v4(conn) -> None:
+    """Early warning and collapse detection: ``alerts`` and ``collapses``."""
+    _script(conn, """
+    CREATE TABLE alerts (
+        id INTEGER PRIMARY KEY,
+        camera TEXT NOT NULL, roi TEXT NOT NULL,
+        time_utc TEXT NOT NULL,           -- the ROI curve's last date
+        kind TEXT NOT NULL,               -- velocity | collapse
+        level TEXT NOT NULL, previous_level TEXT, changed INTEGER NOT NULL,
+        velocity_mm_d REAL, acceleration_mm_d2 REAL,
+        forecast TEXT,                    -- JSON (Fukuzono's time of failure) or NULL
+        alert TEXT NOT NULL,              -- the alert JSON passed to the hook
+        notified TEXT,                    -- JSON list of hook results
+        UNIQUE (camera, roi, time_utc, kind));
+    CREATE TABLE collapses (
+        id INTEGER PRIMARY KEY,
+        camera TEXT NOT NULL,
+        time_before_utc TEXT NOT NULL, time_after_utc TEXT NOT NULL,
+        area_px INTEGER, area_m2 REAL, ssim_drop REAL,
+        centroid_col REAL, centroid_row REAL, x REAL, y REAL, z REAL,
+        bbox_px TEXT, nodes TEXT,         -- JSON
+        UNIQUE (camera, time_after_utc));
+    """)
+    register_attributes(conn, "alerts", "DIPHORM: early-warning levels of the ROIs and "
+                        "collapse alerts")
+    register_attributes(conn, "collapses", "DIPHORM: sudden surface changes found in the "
+                        "photos (a new reference scan is needed)")
+
+
+def last_alert_level(store, camera: str, roi: str, kind: str = "velocity") -> str:
+    r = store.query("SELECT level FROM alerts WHERE camera = ? AND roi = ? AND kind = ? "
+                    "ORDER BY time_utc DESC LIMIT 1", (camera, roi, kind))
+    return r[0][0] if r else "normal"
+
+
+def has_alert(store, camera: str, roi: str, time_utc: str, kind: str) -> bool:
+    return bool(store.query("SELECT 1 FROM alerts WHERE camera = ? AND roi = ? AND "
+                            "time_utc = ? AND kind = ?", (camera, roi, time_utc, kind)))
+
+
+def write_alert(store, camera: str, roi: str, kind: str, alert: dict, notified=None) -> None:
+    with store.transaction() as conn:
+        conn.execute(
+            "INSERT OR REPLACE INTO alerts (camera, roi, time_utc, kind, level, previous_level, "
+            "changed, velocity_mm_d, acceleration_mm_d2, forecast, alert, notified) VALUES "
+            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (camera, roi, alert["time_utc"], kind, alert["level"], alert.get("previous_level"),
+             int(bool(alert.get("changed"))), alert.get("velocity_mm_d"),
+             alert.get("acceleration_mm_d2"),
+             None if alert.get("forecast") is None else _json.dumps(alert["forecast"]),
+             _json.dumps(alert, default=str),
+             None if notified is None else _json.dumps(notified, default=str)))
+
+
+def write_collapse(store, camera: str, event: dict, nodes) -> bool:
+    """Record a detected collapse once (``UNIQUE(camera, time_after_utc)``); True if new."""
+    if store.query("SELECT 1 FROM collapses WHERE camera = ? AND time_after_utc = ?",
+                   (camera, event["time_after_utc"])):
+        return False
+    w = event.get("world") or {}
+    c = w.get("centroid_xyz") or [None, None, None]
+    with store.transaction() as conn:
+        conn.execute(
+            "INSERT INTO collapses (camera, time_before_utc, time_after_utc, area_px, area_m2, "
+            "ssim_drop, centroid_col, centroid_row, x, y, z, bbox_px, nodes) VALUES "
+            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            (camera, event["time_before_utc"], event["time_after_utc"], event["area_px"],
+             w.get("area_m2"), event["drop"], event["centroid_px"][0], event["centroid_px"][1],
+             c[0], c[1], c[2], _json.dumps(event["bbox_px"]),
+             _json.dumps([int(n) for n in nodes])))
+        # the affected nodes are flagged in the series from the event on
+        if len(nodes):
+            conn.executemany(
+                "UPDATE series SET status = 'collapse' WHERE camera = ? AND node_id = ? AND "
+                "time_utc >= ?", [(camera, int(n), event["time_after_utc"]) for n in nodes])
+    return True
+
+
+def collapse_nodes(store, camera: str) -> list:
+    """``[(time_after_utc, [node ids])]`` of a camera's recorded collapses."""
+    return [(r[0], _json.loads(r[1] or "[]")) for r in store.query(
+        "SELECT time_after_utc, nodes FROM collapses WHERE camera = ?", (camera,))]

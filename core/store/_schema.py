@@ -54,11 +54,18 @@ def _v3_monitoring(conn: sqlite3.Connection) -> None:
     migration_v3(conn)
 
 
+def _v4_warning(conn: sqlite3.Connection) -> None:
+    from ._monitoring import migration_v4
+
+    migration_v4(conn)
+
+
 MIGRATIONS: list[Migration] = [
     Migration(1, "foundation: GeoPackage tables, meta, runs", _v1_foundation),
     Migration(2, "acquisition and quality: images, ratings, selections, gaps", _v2_acquisition),
     Migration(3, "monitoring run: pairs, node displacements, camera motion, nodes, series",
               _v3_monitoring),
+    Migration(4, "early warning and collapse detection: alerts, collapses", _v4_warning),
 ]
 
 

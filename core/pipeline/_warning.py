@@ -1,0 +1,140 @@
+"""Early warning and collapse detection inside the monitoring run (paper §5, future work).
+
+* **ROI levels.** After a camera's series is updated, each ROI's cumulative curve (the mean
+  displacement of its nodes along its own direction) gets a level — normal, attention, alert,
+  alarm — from its velocity and acceleration against the thresholds of ``[warning]`` in
+  ``site.toml`` (defaults of :class:`~diphorm.core.analysis.WarningThresholds`), with an
+  inverse-velocity (Fukuzono) forecast of the time of failure when it accelerates. Each level is
+  recorded in the store (``alerts``); when it changes, the notification hook the person running
+  the site configured in *their own* environment or settings file is called with the alert as
+  JSON (never a hook read from the site folder, which may come from someone else).
+* **Collapses.** The selected photos are compared with the previous ones (a structural-similarity
+  drop robust to light and weather); a sudden lasting local change is located in the image and,
+  through the depth map, on the map; it is recorded (``collapses``), its nodes are flagged in the
+  series from that date (status ``collapse``), and an alarm says that a new reference scan
+  (surface epoch) is needed from that date.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["warning_thresholds", "update_warnings", "detect_camera_collapses"]
+
+log = logging.getLogger("diphorm.run")
+
+
+def warning_thresholds(site):
+    """The site's ``[warning]`` table as :class:`WarningThresholds` (ConfigError naming it)."""
+    from ..analysis import WarningThresholds
+
+    table = dict(site.raw.get("warning") or {})
+    try:
+        return WarningThresholds(**table)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{site.file}: [warning]: {exc}") from exc
+
+
+def update_warnings(site, store, cam_id: str, report) -> None:
+    """ROI levels of one camera at the last date of its series; the hook on a change."""
+    from ..analysis import evaluate_roi_warning, nodes_in_rois, roi_curve
+    from ..io.alerts import notify_alert
+    from ..store import _monitoring as ms
+    from ._export import _frames, _read_rois
+
+    if not site.rois:
+        return
+    thresholds = warning_thresholds(site)
+    series, nodes = _frames(store, cam_id)
+    if series.empty or nodes.empty:
+        return
+    rois, idf = _read_rois(site)
+    membership = nodes_in_rois(nodes, rois, id_field=idf)
+    for rid in sorted(set(membership["roi"])):
+        try:
+            curve = roi_curve(series, membership, rid)
+        except ValueError:          # no usable node in the ROI
+            continue
+        curve = curve[np.isfinite(curve["disp_mm"].to_numpy(float))]
+        if len(curve) < 3:
+            continue
+        last = curve["time_utc"].iloc[-1].strftime("%Y-%m-%dT%H:%M:%SZ")
+        if ms.has_alert(store, cam_id, rid, last, "velocity"):
+            continue
+        prev = ms.last_alert_level(store, cam_id, rid)
+        alert = evaluate_roi_warning(rid, curve["time_utc"], curve["disp_mm"], thresholds,
+                                     previous_level=prev, site=site.name)
+        alert["camera"] = cam_id
+        notified = None
+        if alert["changed"]:
+            notified = notify_alert(alert)
+            log.warning("%s %s: level %s → %s (v = %s mm/day)", cam_id, rid, prev,
+                        alert["level"], alert.get("velocity_mm_d"))
+        ms.write_alert(store, cam_id, rid, "velocity", alert, notified)
+        if alert["level"] != "normal" or alert["changed"]:
+            report.alerts.append({k: alert.get(k) for k in (
+                "camera", "roi", "time_utc", "level", "previous_level", "velocity_mm_d",
+                "acceleration_mm_d2", "forecast")})
+
+
+def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int = 40) -> None:
+    """Collapses in a camera's last ``last`` selected photos (undistorted), recorded once."""
+    from ..analysis import detect_collapses, locate_collapse, nodes_in_collapse
+    from ..camera import Camera, undistort_image
+    from ..io.alerts import notify_alert
+    from ..io.images import read_image
+    from ..store import _monitoring as ms
+
+    if len(photos) < 6:
+        return
+    cam = site.camera(cam_id)
+    camera = Camera.load(cam.file)
+    cache = site.root / "cache"
+    seq = photos[-last:]
+
+    def loader(p):
+        return lambda: undistort_image(read_image(p.path, grey=True), camera, cache_dir=cache)
+
+    valid = None
+    if "aoi" in cam.masks:
+        from ._unit import _mask
+
+        valid = _mask(cam.masks["aoi"], cam.mask_space, camera, cache)
+    events = detect_collapses([loader(p) for p in seq], [p.time_utc for p in seq], valid=valid)
+    if not events:
+        return
+    from ._export import _frames
+
+    _, nodes = _frames(store, cam_id)
+    for ev in events:
+        epoch = site.surface_at(ev.time_before_utc)
+        depth = None
+        try:
+            from ..io.depthmap_io import cached_depth_map
+
+            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs)
+            depth = dm.xyz
+        except Exception as exc:  # noqa: BLE001 - a location is a bonus, the event is not
+            log.warning("collapse of %s not located on the map: %s", cam_id, exc)
+        if depth is not None and depth.shape[:2] == ev.mask.shape:
+            locate_collapse(ev, depth)
+        ids = nodes_in_collapse(ev, nodes) if len(nodes) else np.zeros(0, int)
+        d = ev.to_dict()
+        if not ms.write_collapse(store, cam_id, d, ids):
+            continue
+        alert = {"site": site.name, "camera": cam_id, "roi": "collapse", "kind": "collapse",
+                 "time_utc": d["time_after_utc"], "level": "alarm", "previous_level": "normal",
+                 "changed": True, "collapse": d, "nodes": int(len(ids)),
+                 "message": (f"a collapse between {d['time_before_utc']} and "
+                             f"{d['time_after_utc']} ({d['area_px']} px"
+                             + (f", {d['world']['area_m2']} m²" if d["world"].get("area_m2")
+                                else "") + "): the surface epoch must change — add a new "
+                             "reference scan to site.toml valid from that date")}
+        ms.write_alert(store, cam_id, "collapse", "collapse", alert, notify_alert(alert))
+        report.alerts.append({k: alert[k] for k in ("camera", "roi", "time_utc", "level",
+                                                    "message")})
+        log.warning("%s: %s", cam_id, alert["message"])
