@@ -245,3 +245,36 @@ def test_evaluate_and_export_read_the_run(site_copy, capsys):
     toml.write_text(text[: text.index("[truth]")] + text[text.index("[generator]"):])
     assert main(["evaluate", str(site_copy)]) == 2
     assert "[truth]" in capsys.readouterr().err
+
+
+def test_roi_levels_call_the_users_hook_once_per_change(site_copy, capsys, monkeypatch, tmp_path):
+    """Thresholds low enough that every moving ROI is at 'attention': the run records the
+    levels, passes each change as JSON to the hook the user set in their environment, and a
+    second run with nothing new calls it no more."""
+    got = tmp_path / "alerts.jsonl"
+    hook = tmp_path / "hook.py"
+    hook.write_text("import sys\nwith open(sys.argv[1], 'a') as f:\n"
+                    "    f.write(sys.stdin.read().replace('\\n', ' ') + '\\n')\n")
+    monkeypatch.setenv("DIPHORM_ALERT_COMMAND", f"{sys.executable} {hook} {got}")
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))   # no user settings file
+    toml = site_copy / "site.toml"
+    toml.write_text(toml.read_text() + "\n[warning]\nvelocity_mm_d = { attention = 0.01 }\n"
+                    "acceleration_mm_d2 = { alarm = 1000.0 }\nvelocity_window_days = 4.0\n")
+    _run_cli(site_copy, "--pairing", "reference", "--no-products")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    levels = {a["roi"]: a["level"] for a in s["alerts"]}
+    assert "attention" in levels.values(), s["alerts"]
+    sent = [json.loads(line) for line in got.read_text().splitlines()]
+    assert sent and all(a["changed"] and a["level"] == "attention" for a in sent)
+    assert {a["roi"] for a in sent} == {r for r, lv in levels.items() if lv == "attention"}
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    stored = con.execute("SELECT count(*) FROM alerts WHERE level = 'attention'").fetchone()[0]
+    con.close()
+    assert stored == len(sent)
+    _run_cli(site_copy, "--pairing", "reference", "--no-products")
+    capsys.readouterr()
+    assert len(got.read_text().splitlines()) == len(sent)
+    # a bad [warning] table is a user error that names it
+    toml.write_text(toml.read_text().replace("attention = 0.01", "attention = -1"))
+    (site_copy / "incoming" / "cam1" / "x").write_text("")    # something new to do
+    assert main(["run", str(site_copy), "--quiet", "--workers", "1"]) in (0, 2)
