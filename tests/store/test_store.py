@@ -136,8 +136,8 @@ def _points_store(path):
     pts = [(296180.123, 5140760.456, 812.5), (296190.0, 5140770.0, 815.0),
            (float("nan"), float("nan"), float("nan"))]
     with store.transaction() as conn:
-        conn.execute("CREATE TABLE test_points (fid INTEGER PRIMARY KEY, geom POINT, node_id INTEGER, "
-                     "label TEXT)")
+        conn.execute("CREATE TABLE test_points (fid INTEGER PRIMARY KEY, geom POINT, "
+                     "node_id INTEGER, label TEXT)")
         register_points(conn, "test_points", store.srs_id, description="test nodes")
         for i, (x, y, z) in enumerate(pts):
             conn.execute("INSERT INTO test_points (geom, node_id, label) VALUES (?, ?, ?)",
