@@ -35,14 +35,18 @@ HERE = Path(__file__).resolve().parent
 DIPHORM = [sys.executable, "-m", "diphorm.core.cli"]
 
 
-def run(*args: str) -> dict:
-    """Run one ``diphorm`` command with --json; print it; return its JSON summary."""
+def run(*args: str, show_progress: bool = False) -> dict:
+    """Run one ``diphorm`` command with --json; print it; return its JSON summary.
+
+    ``show_progress``: the command's stderr (its progress on a terminal) goes to ours.
+    """
     shown = " ".join(shlex.quote(str(a)) for a in args)
     print(f"\n$ diphorm {shown}", flush=True)
     t0 = time.perf_counter()
-    out = subprocess.run([*DIPHORM, *map(str, args), "--json"], capture_output=True, text=True)
+    out = subprocess.run([*DIPHORM, *map(str, args), "--json"], stdout=subprocess.PIPE,
+                         stderr=None if show_progress else subprocess.PIPE, text=True)
     if out.returncode != 0:
-        sys.stderr.write(out.stderr)
+        sys.stderr.write(out.stderr or "")
         raise SystemExit(f"demo: 'diphorm {args[0]}' failed (exit {out.returncode})")
     summary = json.loads(out.stdout.strip().splitlines()[-1])
     print(f"  done in {time.perf_counter() - t0:.1f} s")
@@ -110,7 +114,7 @@ def main(argv=None) -> int:
     t_start = time.perf_counter()
     site_dir = args.site
     if args.regenerate or not (site_dir / "site.toml").is_file():
-        run("sample", site_dir, "--settings", args.settings, "--preview")
+        run("sample", site_dir, "--settings", args.settings, "--preview", show_progress=True)
     else:
         print(f"demo: using the existing site {site_dir} (--regenerate to make it again)")
 

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["ZONES", "Zone", "landslide_weight", "zone_weights", "displacement_local",
-           "zone_cumulative_m", "material_point", "nominal_rates", "support_mask"]
+           "zone_cumulative_m", "material_point", "nominal_rates", "support_mask",
+           "motion_basis", "apply_basis"]
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,49 @@ def zone_cumulative_m(zone: Zone, t_days, tc_days: float | None) -> np.ndarray:
     return before + v_after * np.maximum(t - tc_days, 0.0)
 
 
+def motion_basis(terrain, x0, y0):
+    """The time-independent part of ``D`` at material points (x0, y0): see :func:`apply_basis`.
+
+    Returns ``(n, sel, c, c_lat, cos β, sin β)``: the points inside the body's box, and per
+    zone ``k`` the coefficients ``w_k/√(1 + lat_k²)`` and ``w_k·lat_k/√(1 + lat_k²)`` (K, M).
+    """
+    x0 = np.asarray(x0, dtype=np.float64).ravel()
+    y0 = np.asarray(y0, dtype=np.float64).ravel()
+    # only points inside the zones' bounding box can move
+    sel = np.flatnonzero((x0 > _BOX[0]) & (x0 < _BOX[1]) & (y0 > _BOX[2]) & (y0 < _BOX[3]))
+    if sel.size == 0:
+        return x0.size, sel, None, None, None, None
+    xs, ys = x0[sel], y0[sel]
+    w = zone_weights(xs, ys)
+    norm = np.array([1.0 / np.sqrt(1.0 + z.lateral ** 2) for z in ZONES])[:, None]
+    lat = np.array([z.lateral for z in ZONES])[:, None]
+    c = w * norm
+    beta = np.radians(terrain.beta_deg(ys))
+    return x0.size, sel, c, c * lat, np.cos(beta), np.sin(beta)
+
+
+def apply_basis(basis, t_days: float, tc_days: float | None) -> np.ndarray:
+    """``D`` (N, 3) at time ``t_days`` from :func:`motion_basis` (the zones' cumulative
+    displacements ``a_k(t)`` are the only time-dependent factors)."""
+    n, sel, c, c_lat, cb, sb = basis
+    out = np.zeros((n, 3))
+    if sel.size == 0:
+        return out
+    # Σ_k w_k a_k e_k with e_k = (lat_k, −cos β, −sin β) / √(1 + lat_k²): two sums suffice
+    c_sum = np.zeros(sel.size)
+    c_lt = np.zeros(sel.size)
+    for k, z in enumerate(ZONES):
+        a = float(zone_cumulative_m(z, t_days, tc_days))
+        if a == 0.0:
+            continue
+        c_sum += c[k] * a
+        c_lt += c_lat[k] * a
+    out[sel, 0] = c_lt
+    out[sel, 1] = -c_sum * cb
+    out[sel, 2] = -c_sum * sb
+    return out
+
+
 def displacement_local(terrain, x0, y0, t_days: float, tc_days: float | None) -> np.ndarray:
     """``D(X0, t)`` in the local frame (N, 3), metres, for material points at (x0, y0).
 
@@ -122,30 +166,7 @@ def displacement_local(terrain, x0, y0, t_days: float, tc_days: float | None) ->
     tc_days : float or None
         Days from t0 to the collapse.
     """
-    x0 = np.asarray(x0, dtype=np.float64).ravel()
-    y0 = np.asarray(y0, dtype=np.float64).ravel()
-    out = np.zeros((x0.size, 3))
-    # only points inside the zones' bounding box can move
-    sel = np.flatnonzero((x0 > _BOX[0]) & (x0 < _BOX[1]) & (y0 > _BOX[2]) & (y0 < _BOX[3]))
-    if sel.size == 0:
-        return out
-    xs, ys = x0[sel], y0[sel]
-    w = zone_weights(xs, ys)
-    # Σ_k w_k a_k e_k with e_k = (lat_k, −cos β, −sin β) / √(1 + lat_k²): two sums suffice
-    c_sum = np.zeros(sel.size)
-    c_lat = np.zeros(sel.size)
-    for k, z in enumerate(ZONES):
-        a = float(zone_cumulative_m(z, t_days, tc_days))
-        if a == 0.0:
-            continue
-        c = w[k] * (a / np.sqrt(1.0 + z.lateral ** 2))
-        c_sum += c
-        c_lat += c * z.lateral
-    beta = np.radians(terrain.beta_deg(ys))
-    out[sel, 0] = c_lat
-    out[sel, 1] = -c_sum * np.cos(beta)
-    out[sel, 2] = -c_sum * np.sin(beta)
-    return out
+    return apply_basis(motion_basis(terrain, x0, y0), t_days, tc_days)
 
 
 def material_point(terrain, x, y, t_days: float, tc_days: float | None, iterations: int = 4):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import functools
 import hashlib
 import json
 from dataclasses import dataclass, field
@@ -136,7 +137,7 @@ class SiteParams:
     def tz(self) -> ZoneInfo:
         return ZoneInfo(self.timezone)
 
-    @property
+    @functools.cached_property
     def t0(self) -> dt.datetime:
         """Reference time of the displacement field (first photo), UTC-aware."""
         return self.photo_times()[0]

@@ -71,20 +71,107 @@ class Scene:
 
     # ------------------------------------------------------------------ geometry
     def reference(self, epoch: int, distorted: bool) -> dict:
-        """Ray hits of every pixel on the material heightfield of ``epoch`` (cached)."""
+        """Ray hits of every pixel on the material heightfield of ``epoch`` (cached).
+
+        Epoch 1 is epoch 0 lowered inside the collapse bowl only (``h1 ≤ h0``, equal outside
+        the bowl's cells), so a ray of epoch 0 that hits outside the bowl hits epoch 1 at the
+        same point and only the rays that hit in the bowl are cast again (from their epoch 0
+        hit, a safe start since ``h1 ≤ h0``). The undistorted grid starts its rays from the
+        ranges of the photo's grid around the same ray (see :meth:`_warm_from_photo`).
+        """
         key = (epoch, distorted)
-        if key not in self._refs:
-            cam, T = self.camera, self.terrain
+        if key in self._refs:
+            return self._refs[key]
+        cam, T = self.camera, self.terrain
+        if epoch == 1:
+            base = self.reference(0, distorted)
+            r = base["r"]
+            lam, hit = base["lam"].copy(), base["hit"].copy()
+            X, n = base["X"].copy(), base["n"].copy()
+            redo = np.zeros(hit.size, bool)
+            redo[hit] = T.in_scar_cells(X[hit, 0], X[hit, 1])
+            idx = np.flatnonzero(redo)
+            if idx.size:
+                lam_i, hit_i = cast_rays(T, 1, cam.C, r[idx], base["lam"][idx])
+                lam[idx], hit[idx] = lam_i, hit_i
+                X[idx] = cam.C + lam_i[:, None] * r[idx]
+                n[idx] = 0.0
+                ok = idx[hit_i]
+                n[ok] = T.normal(X[ok, 0], X[ok, 1], 1)
+        else:
             xy = cam.pixel_grid()
             r = cam.rays(xy, distorted)
-            lam0 = warm_start(T, epoch, cam, distorted)
-            lam, hit = cast_rays(T, epoch, cam.C, r, lam0)
+            if distorted:
+                lam, hit = cast_rays(T, epoch, cam.C, r, warm_start(T, epoch, cam, distorted))
+            else:
+                lam, hit = self._cast_from_photo(epoch, r)
             X = cam.C + lam[:, None] * r
             n = np.zeros_like(X)
             n[hit] = T.normal(X[hit, 0], X[hit, 1], epoch)
-            self._refs[key] = dict(r=r, lam=lam, hit=hit, X=X, n=n, epoch=epoch,
-                                   distorted=distorted)
+        self._refs[key] = dict(r=r, lam=lam, hit=hit, X=X, n=n, epoch=epoch,
+                               distorted=distorted)
         return self._refs[key]
+
+    def _cast_from_photo(self, epoch: int, rays: np.ndarray):
+        """Hits of ``rays`` (the undistorted grid's) from the photo grid's ray casting.
+
+        Each ray is projected into the photo (with the lens). Where the photo pixels within
+        ±2 px all hit the surface within 2 m of range of each other (one continuous surface,
+        no occlusion edge), Newton's method on ``z − h(x, y)`` along the exact ray starts from
+        the photo's range interpolated there and must converge within 0.5 m of it. Rays whose
+        photo neighbourhood is all sky are sky. Every other ray (occlusion edges, outside the
+        photo, no convergence) is ray cast in full from a safe start (:func:`warm_start`).
+
+        Returns ``lam, hit`` as :func:`._geometry.cast_rays`.
+        """
+        import cv2
+        from scipy.ndimage import maximum_filter, minimum_filter
+
+        cam, T = self.camera, self.terrain
+        ph = self.reference(epoch, True)
+        H, W = cam.height, cam.width
+        lam_ph = np.where(ph["hit"], ph["lam"], np.inf).reshape(H, W)
+        lo = minimum_filter(lam_ph, size=5, mode="nearest")
+        hi = maximum_filter(lam_ph, size=5, mode="nearest")
+        dirs = rays @ cam.R.T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            q = dirs / dirs[:, 2:3]
+        uv, _ = cv2.projectPoints(q.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), cam.K,
+                                  cam.dist)
+        uv = uv.reshape(-1, 2)
+        inside = (dirs[:, 2] > 0) & (uv[:, 0] >= 0) & (uv[:, 0] <= W - 1)
+        inside &= (uv[:, 1] >= 0) & (uv[:, 1] <= H - 1)
+        idx = np.flatnonzero(inside)
+        j = np.rint(uv[idx, 0]).astype(np.int64)
+        i = np.rint(uv[idx, 1]).astype(np.int64)
+        lo_i, hi_i = lo[i, j], hi[i, j]
+        sky = np.zeros(len(rays), bool)
+        sky[idx[np.isinf(lo_i)]] = True          # the photo sees only sky around it
+        smooth = np.isfinite(hi_i)
+        smooth[smooth] = hi_i[smooth] - lo_i[smooth] < 2.0
+        idx, lo_i, hi_i = idx[smooth], lo_i[smooth], hi_i[smooth]
+        lam_f = np.where(np.isfinite(lam_ph), lam_ph, 0.0)
+        li = est = bilinear(lam_f, 0.0, 0.0, 1.0, uv[idx, 0], uv[idx, 1])
+        o, d = cam.C, rays[idx]
+        for _ in range(6):
+            p = o + li[:, None] * d
+            h, hx, hy = T.height(p[:, 0], p[:, 1], epoch, gradient=True)
+            dg = d[:, 2] - hx * d[:, 0] - hy * d[:, 1]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                delta = np.where(np.abs(dg) > 1e-6, -(p[:, 2] - h) / dg, 0.0)
+            li = li + np.clip(delta, -2.0, 2.0)
+        p = o + li[:, None] * d
+        g = p[:, 2] - T.height(p[:, 0], p[:, 1], epoch)
+        good = (np.abs(g) < 1e-6) & (np.abs(li - est) < 0.5)
+        lam = np.full(len(rays), np.nan)
+        hit = np.zeros(len(rays), bool)
+        lam[idx[good]] = li[good]
+        hit[idx[good]] = True
+        rest = np.flatnonzero(~hit & ~sky)
+        if rest.size:
+            lam0 = warm_start(T, epoch, cam, False)[rest]
+            lam[rest], hit[rest] = cast_rays(T, epoch, cam.C, rays[rest], lam0)
+        return lam, hit
 
     def epoch_at(self, t_days: float) -> int:
         return 1 if (self.t_collapse is not None and t_days >= self.t_collapse) else 0
@@ -93,41 +180,55 @@ class Scene:
         """Material points seen, their positions at ``t`` and ranges, for the hit pixels.
 
         Only pixels whose surface point is within 2 m of a landslide zone move (``D = 0``
-        elsewhere, exactly), so only those are iterated.
+        elsewhere, exactly), so only those are iterated. What does not depend on ``t`` (the
+        moving pixels' points, normals, rays and the first evaluation's zone weights) is
+        computed once per pixel grid.
 
         Returns
         -------
         X0 : (M, 3) material (t0) points, local; Xt : (M, 3) positions at t; rng : (M,) metres;
         moving : (M,) bool, the pixels where ``D`` may be non-zero.
         """
-        from ._motion import support_mask
+        X0m, Xtm, rngm, mv = self.moving_state(ref, t_days)
+        X = ref["X"][ref["hit"]]
+        X0 = X.copy()
+        Xt = X.copy()
+        rng = ref["lam"][ref["hit"]].copy()
+        if X0m is not None:
+            X0[mv], Xt[mv], rng[mv] = X0m, Xtm, rngm
+        return X0, Xt, rng, mv
+
+    def moving_state(self, ref: dict, t_days: float):
+        """As :meth:`surface_state`, for the moving pixels only: ``(X0[mv], Xt[mv], rng[mv],
+        mv)``, or ``(None, None, None, mv)`` when nothing moves at ``t_days``."""
+        from ._motion import apply_basis, motion_basis, support_mask
 
         hit = ref["hit"]
         if "moving" not in ref:
             Xh = ref["X"][hit]
-            ref["moving"] = support_mask(Xh[:, 0], Xh[:, 1], 2.0)
+            mv = support_mask(Xh[:, 0], Xh[:, 1], 2.0)
+            ref["moving"] = mv
+            Xm = Xh[mv]
+            n, r = ref["n"][hit][mv], ref["r"][hit][mv]
+            nr = np.einsum("ij,ij->i", n, r)
+            ref["mv_state"] = dict(X=Xm, n=n, r=r, nr=np.where(np.abs(nr) < 1e-3, -1e-3, nr),
+                                   lam=ref["lam"][hit][mv],
+                                   basis=motion_basis(self.terrain, Xm[:, 0], Xm[:, 1]))
         mv = ref["moving"]
-        X = ref["X"][hit]
-        X0 = X.copy()
-        Xt = X.copy()
-        rng = ref["lam"][hit].copy()
         if t_days <= 0 or not mv.any():
-            return X0, Xt, rng, mv
-        Xm, n, r = X[mv], ref["n"][hit][mv], ref["r"][hit][mv]
+            return None, None, None, mv
+        ms = ref["mv_state"]
+        Xm, n, r, nr = ms["X"], ms["n"], ms["r"], ms["nr"]
         T, tc = self.terrain, self.t_collapse
-        d = displacement_local(T, Xm[:, 0], Xm[:, 1], t_days, tc)
-        nr = np.einsum("ij,ij->i", n, r)
-        nr = np.where(np.abs(nr) < 1e-3, -1e-3, nr)
+        d = apply_basis(ms["basis"], t_days, tc)
         # two evaluations of D: at X, then at the material point found with it (the error
         # of the second is |∇D|²·|d| ≲ 1 mm for |d| ≤ 1 m; see the module docstring)
         dl = np.einsum("ij,ij->i", n, d) / nr
         X0m = Xm + dl[:, None] * r - d
         d = displacement_local(T, X0m[:, 0], X0m[:, 1], t_days, tc)
         dl = np.einsum("ij,ij->i", n, d) / nr
-        Xt[mv] = Xm + dl[:, None] * r
-        X0[mv] = Xt[mv] - d
-        rng[mv] = rng[mv] + dl
-        return X0, Xt, rng, mv
+        Xtm = Xm + dl[:, None] * r
+        return Xtm - d, Xtm, ms["lam"] + dl, mv
 
     # ------------------------------------------------------------------ texture
     def ensure_texture(self) -> None:
@@ -163,6 +264,20 @@ class Scene:
         s_world = np.array([math.sin(azg) * math.cos(e), math.cos(azg) * math.cos(e), math.sin(e)])
         return az, el, self.terrain.M.T @ s_world
 
+    def shadow_grid(self, epoch: int) -> tuple:
+        """Origin and shape of the shadow-map grid of ``epoch`` (2.5 m over what the photos
+        see, with a 10 m margin): ``(x0, y0, step, xs, ys)``."""
+        key = ("shadow_grid", epoch)
+        if key not in self._refs:
+            ref = self.reference(epoch, True)
+            X = ref["X"][ref["hit"]]
+            step = 2.5
+            x0, y0 = X[:, 0].min() - 10, X[:, 1].min() - 10
+            xs = np.arange(x0, X[:, 0].max() + 10, step)
+            ys = np.arange(y0, X[:, 1].max() + 10, step)
+            self._refs[key] = (float(x0), float(y0), step, xs, ys)
+        return self._refs[key]
+
     def shadow_map(self, epoch: int, s_local: np.ndarray) -> tuple:
         """Cast-shadow fraction (0 lit … 1 shadowed) on a 2.5 m grid, for sun direction s."""
         el = math.degrees(math.asin(max(min(s_local[2], 1.0), -1.0)))
@@ -171,12 +286,7 @@ class Scene:
         if key in self._shadow_cache:
             return self._shadow_cache[key]
         T = self.terrain
-        ref = self.reference(epoch, True)
-        X = ref["X"][ref["hit"]]
-        step = 2.5
-        x0, y0 = X[:, 0].min() - 10, X[:, 1].min() - 10
-        xs = np.arange(x0, X[:, 0].max() + 10, step)
-        ys = np.arange(y0, X[:, 1].max() + 10, step)
+        x0, y0, step, xs, ys = self.shadow_grid(epoch)
         GX, GY = np.meshgrid(xs, ys)
         gx, gy = GX.ravel(), GY.ravel()
         gz = T.height(gx, gy, epoch) + 0.6
@@ -206,44 +316,101 @@ class Scene:
         self._shadow_cache[key] = out
         return out
 
-    def radiance(self, ref: dict, t_days: float, t_utc, cond: Conditions):
-        """Linear RGB of every pixel (H·W, 3) before fog, lens effects and the sensor."""
+    def prepare(self, ref: dict) -> None:
+        """Compute what every photo of pixel grid ``ref`` shares (before forking workers)."""
         self.ensure_texture()
+        self._static_surface(ref)
+
+    def _static_surface(self, ref: dict) -> dict:
+        """Per pixel grid, the surface terms of every hit pixel at rest (float32, cached):
+        texture, albedo, contrasts, vegetation, the concrete pattern, normals, the sky term of
+        the ambient light and the shadow-map coordinates of the points."""
+        if "static" in ref:
+            return ref["static"]
+        epoch, hit = ref["epoch"], ref["hit"]
+        Xs = ref["X"][hit]
+        st = self._surface_terms(Xs, epoch)
+        st["veg_idx"] = np.flatnonzero(st["veg"] > 0)
+        x0, y0, step, _, _ = self.shadow_grid(epoch)
+        H, W = self.camera.height, self.camera.width
+        mx = np.full(H * W, -1.0, np.float32)
+        my = np.full(H * W, -1.0, np.float32)
+        mx[hit] = (Xs[:, 0] - x0) / step
+        my[hit] = (Xs[:, 1] - y0) / step
+        st["shadow_maps"] = (mx, my)
+        st["hit_idx"] = np.flatnonzero(hit)
+        ref["static"] = st
+        return st
+
+    def _surface_terms(self, X0: np.ndarray, epoch: int) -> dict:
+        """Surface terms (float32) of material points ``X0`` (N, 3): see _static_surface."""
         T = self.terrain
-        epoch = ref["epoch"]
-        hit = ref["hit"]
-        X0, Xt, rng, mv = self.surface_state(ref, t_days)
-        if "static" not in ref:
-            # texture, surface properties and normal of the pixels that never move (cached)
-            Xs = ref["X"][hit]
-            t1s, t2s = self.texture.sample(Xs)
-            ref["static"] = dict(t1=t1s, t2=t2s, props=self.surface_props(Xs, epoch),
-                                 n=T.normal(Xs[:, 0], Xs[:, 1], epoch))
-        st = ref["static"]
-        t1, t2, props, n = (st["t1"].copy(), st["t2"].copy(), st["props"].copy(),
-                            st["n"].copy())
-        if t_days > 0 and mv.any():
-            t1[mv], t2[mv] = self.texture.sample(X0[mv])
-            props[mv] = self.surface_props(X0[mv], epoch)
-            n[mv] = T.normal(X0[mv, 0], X0[mv, 1], epoch)
-        # props: albedo RGB, contrasts c1, c2, vegetation and concrete fractions (bilinear
-        # between material cells, so material boundaries move continuously with the ground)
-        rgb0, c1, c2, veg, conc = props[:, :3], props[:, 3], props[:, 4], props[:, 5], props[:, 6]
-        lum = 1.0 + c1 * t1 + c2 * t2
-        ph = cond["veg_phase"]
-        lum_veg = 1.0 + 0.55 * (math.cos(ph) * t1 + math.sin(ph) * t2)
-        lum = lum * (1 - veg) + lum_veg * veg
+        t1, t2 = self.texture.sample(X0)
+        props = self.surface_props(X0, epoch)
+        n = T.normal(X0[:, 0], X0[:, 1], epoch)
+        f32 = np.float32
+        c1, c2, veg, conc = props[:, 3], props[:, 4], props[:, 5], props[:, 6]
+        concf = np.ones(len(X0))
         cm = conc > 0
         if cm.any():
-            lum[cm] *= 1.0 - conc[cm] + conc[cm] * self._concrete_pattern(X0[cm])
-        lum = np.clip(lum, 0.05, 3.0)
+            concf[cm] = 1.0 - conc[cm] + conc[cm] * self._concrete_pattern(X0[cm])
+        # luminance factor without the vegetation term, and the vegetation weight
+        lum_nv = (1.0 + c1 * t1 + c2 * t2) * (1 - veg)
+        return dict(t1=t1.astype(f32), t2=t2.astype(f32), rgb0=props[:, :3].astype(f32),
+                    veg=veg.astype(f32), concf=concf.astype(f32), lum_nv=lum_nv.astype(f32),
+                    n=n.astype(f32), amb=(0.55 + 0.45 * n[:, 2]).astype(f32))
+
+    @staticmethod
+    def _lum(st: dict, ph: float, idx=None) -> np.ndarray:
+        """Luminance factor of the albedo (vegetation state ``ph``), clipped to 0.05–3."""
+        if idx is None:
+            lum = st["lum_nv"].copy()
+            v = st["veg_idx"]
+            if v.size:
+                lum[v] += (1.0 + 0.55 * (math.cos(ph) * st["t1"][v] + math.sin(ph)
+                                         * st["t2"][v])) * st["veg"][v]
+        else:
+            lum = st["lum_nv"] + (1.0 + 0.55 * (math.cos(ph) * st["t1"]
+                                                + math.sin(ph) * st["t2"])) * st["veg"]
+        lum *= st["concf"]
+        return np.clip(lum, 0.05, 3.0, out=lum)
+
+    def radiance(self, ref: dict, t_days: float, t_utc, cond: Conditions):
+        """Linear RGB of every pixel (H·W, 3) before fog, lens effects and the sensor.
+
+        float32 throughout (the photos are 8-bit); the terms of the pixels that do not move
+        are computed once per pixel grid, the moving ones at their material point.
+        """
+        import cv2
+
+        self.ensure_texture()
+        epoch = ref["epoch"]
+        hit = ref["hit"]
+        st = self._static_surface(ref)
+        X0m, Xtm, rngm, mv = self.moving_state(ref, t_days)
+        ph = cond["veg_phase"]
+        lum = self._lum(st, ph)
+        rgb0, n, amb = st["rgb0"], st["n"], st["amb"]
+        mx, my = st["shadow_maps"]
+        moved = X0m is not None
+        if moved:
+            sm = self._surface_terms(X0m, epoch)
+            lum[mv] = self._lum(sm, ph, idx=True)
+            rgb0, n, amb = rgb0.copy(), n.copy(), amb.copy()
+            rgb0[mv], n[mv], amb[mv] = sm["rgb0"], sm["n"], sm["amb"]
         albedo = rgb0 * lum[:, None]
         snow = cond["snow_cover"]
         if snow > 0:
+            t2 = st["t2"]
+            veg = st["veg"]
+            if moved:
+                t2, veg = t2.copy(), veg.copy()
+                t2[mv], veg[mv] = sm["t2"], sm["veg"]
             slope = np.degrees(np.arccos(np.clip(n[:, 2], -1, 1)))
             patch = smoothstep(-0.6, 0.6, t2 * 0.5 + (snow - 0.5) * 3.0)
-            cover = snow * smoothstep(55.0, 30.0, slope) * (1.0 - 0.4 * veg) * patch
-            snow_rgb = SNOW_RGB * (1.0 + 0.04 * t2)[:, None]
+            cover = (snow * smoothstep(55.0, 30.0, slope) * (1.0 - 0.4 * veg) * patch).astype(
+                np.float32)
+            snow_rgb = SNOW_RGB.astype(np.float32) * (1.0 + 0.04 * t2)[:, None]
             albedo = albedo * (1 - cover[:, None]) + snow_rgb * cover[:, None]
         az, el, s = self.sun(t_utc)
         day = float(smoothstep(-3.0, 12.0, el)) ** 2
@@ -254,18 +421,31 @@ class Scene:
                      "fog": 0.7}.get(weather, 0.3)
         if cond.get("lighting") == "diffuse":
             direct_k, ambient_k, day = 0.0, 1.0, 1.0
-        ndots = np.clip(n @ s, 0.0, None)
+        ndots = np.clip(n @ s.astype(np.float32), 0.0, None)
         if direct_k > 0 and el > 0:
-            grid, sx0, sy0, st = self.shadow_map(epoch, s)
-            sh = bilinear(grid, sx0, sy0, st, Xt[:, 0], Xt[:, 1])
+            grid, sx0, sy0, sst = self.shadow_map(epoch, s)
+            if moved:
+                mx, my = mx.copy(), my.copy()
+                pix = st["hit_idx"][mv]
+                mx[pix] = (Xtm[:, 0] - sx0) / sst
+                my[pix] = (Xtm[:, 1] - sy0) / sst
+            H, W = self.camera.height, self.camera.width
+            sh = cv2.remap(grid, mx.reshape(H, W), my.reshape(H, W), cv2.INTER_LINEAR,
+                           borderMode=cv2.BORDER_REPLICATE).reshape(-1)[hit]
         else:
-            sh = np.ones(len(X0))
-        light = ambient_k * (0.55 + 0.45 * n[:, 2]) + direct_k * 1.4 * ndots * (1.0 - sh)
-        rgb = np.empty((hit.size, 3))
-        rgb[hit] = albedo * (light * day)[:, None]
+            sh = np.ones(len(lum), np.float32)
+        light = ambient_k * amb + np.float32(direct_k * 1.4) * ndots * (1.0 - sh)
+        rgb = np.empty((hit.size, 3), np.float32)
+        rgb[hit] = albedo * (light * np.float32(day))[:, None]
         rgb[~hit] = self._sky(ref["r"][~hit], s, weather) * max(day, 0.02)
-        ranges = np.full(hit.size, np.inf)
-        ranges[hit] = rng
+        if "ranges" not in ref:
+            ranges = np.full(hit.size, np.inf, np.float32)
+            ranges[hit] = ref["lam"][hit]
+            ref["ranges"] = ranges
+        ranges = ref["ranges"]
+        if moved:
+            ranges = ranges.copy()
+            ranges[st["hit_idx"][mv]] = rngm
         info = dict(sun_az=az, sun_el=el, sun_dir=s, day=day, shadow=sh, ndots=ndots, hit=hit)
         return rgb, ranges, info
 
@@ -288,13 +468,13 @@ class Scene:
         fy = (X0[:, 1] - T.y0) / T.cell
         j = np.clip(np.floor(fx).astype(np.int64), 0, nx - 2)
         i = np.clip(np.floor(fy).astype(np.int64), 0, ny - 2)
-        tx = np.clip(fx - j, 0.0, 1.0)[:, None]
-        ty = np.clip(fy - i, 0.0, 1.0)[:, None]
+        tx = np.clip(fx - j, 0.0, 1.0).astype(np.float32)[:, None]
+        ty = np.clip(fy - i, 0.0, 1.0).astype(np.float32)[:, None]
         flat = grid.reshape(-1, nc)
         k = i * nx + j
         a = flat[k] + (flat[k + 1] - flat[k]) * tx
         b = flat[k + nx] + (flat[k + nx + 1] - flat[k + nx]) * tx
-        return (a + (b - a) * ty).astype(np.float64)
+        return a + (b - a) * ty
 
     @staticmethod
     def _concrete_pattern(X0: np.ndarray) -> np.ndarray:
@@ -345,8 +525,9 @@ class Scene:
         rgb, ranges, info = self.radiance(ref, t_days, t_utc, cond)
         H, W = cam.height, cam.width
         if cond["fog_m"]:
-            tau = np.exp(-ranges / float(cond["fog_m"]))[:, None]
-            rgb = rgb * tau + FOG_RGB * (1 - tau) * max(info["day"], 0.05) * 0.9
+            tau = np.exp(ranges * np.float32(-1.0 / float(cond["fog_m"])))[:, None]
+            fog = (FOG_RGB * (max(info["day"], 0.05) * 0.9)).astype(np.float32)
+            rgb = rgb * tau + fog * (1 - tau)
         img = rgb.reshape(H, W, 3)
         glare = 0.0
         if cond.get("glare", True) and cond["weather"] == "clear" and info["sun_el"] > -1:
@@ -354,24 +535,25 @@ class Scene:
         info["glare"] = glare
         if cond["rain"] > 0:
             img = self._rain(img, cond["rain"], seed)
-        # auto exposure on the median of the scene, limited gain (darkness stays dark)
-        lum = img[..., 0] * 0.3 + img[..., 1] * 0.59 + img[..., 2] * 0.11
+        # auto exposure on the median of the scene (every 7th pixel), limited gain
+        # (darkness stays dark)
+        lum = img.reshape(-1, 3)[::7] @ np.array([0.3, 0.59, 0.11], np.float32)
         med = float(np.median(lum))
         gain = min(0.22 / max(med, 1e-6), 6.0)
         info["exposure_gain"] = gain
         info["scene_median"] = med
-        img = img * gain
+        img = img * np.float32(gain)
         if cond["obstruction"] is not None:
             img = self._obstruction(img, int(cond["obstruction"]))
         shake = np.asarray(cond["shake"], dtype=np.float64)
         if distorted and np.any(shake != 0):
             img = self._shake(img, shake)
-        out = np.clip(img, 0, 1) ** (1 / 2.2)
+        out = cv2.pow(np.clip(img, 0, 1).astype(np.float32, copy=False), 1 / 2.2)
         if cond["noise"]:
             rng = np.random.default_rng([P.seed, 3, seed])
-            sigma = (1.2 + 3.0 * min(gain / 6.0, 1.0) ** 2) / 255.0
-            out = out + rng.normal(0.0, 1.0, out.shape).astype(np.float32) * sigma * (
-                0.6 + 0.8 * out)
+            sigma = np.float32((1.2 + 3.0 * min(gain / 6.0, 1.0) ** 2) / 255.0)
+            noise = rng.standard_normal(out.shape, dtype=np.float32)
+            out = out + noise * (sigma * (0.6 + 0.8 * out))
         img8 = np.clip(out * 255.0 + 0.5, 0, 255).astype(np.uint8)
         bgr = cv2.cvtColor(img8, cv2.COLOR_RGB2BGR)
         return (bgr, info) if return_info else bgr
@@ -405,16 +587,19 @@ class Scene:
         veil_c = strength * (1.6 * np.exp(-ang_c / 6.0) + 0.5 * np.exp(-ang_c / 25.0))
         veil = cv2.resize(veil_c, (W, H), interpolation=cv2.INTER_LINEAR)
         ang = cv2.resize(ang_c, (W, H), interpolation=cv2.INTER_LINEAR)
-        img = img + veil[..., None] * np.array([1.0, 0.95, 0.85])
-        # ghosts along the line through the image centre, opposite to the sun's image
+        img = img + veil[..., None] * np.array([1.0, 0.95, 0.85], np.float32)
+        # ghosts along the line through the image centre, opposite to the sun's image (smooth
+        # discs: computed on the 4× coarser grid too)
         sy, sx = np.unravel_index(np.argmin(ang), ang.shape)
         cx, cy = W / 2.0, H / 2.0
-        yy, xx = np.mgrid[0:H, 0:W]
+        yy, xx = np.mgrid[0:H:4, 0:W:4].astype(np.float32)
+        ghosts = np.zeros(yy.shape + (3,), np.float32)
         for k, rad, a in ((0.6, 0.05, 0.25), (1.1, 0.09, 0.18), (1.6, 0.03, 0.3)):
             gx, gy = cx + (cx - sx) * k, cy + (cy - sy) * k
-            rr = np.hypot(xx - gx, yy - gy) / (rad * W)
-            img = img + (strength * a * np.exp(-rr ** 4))[..., None] * np.array(
-                [0.7, 0.9, 1.0])
+            rr = np.hypot(xx - np.float32(gx), yy - np.float32(gy)) / np.float32(rad * W)
+            ghosts += (strength * a * np.exp(-rr ** 4))[..., None] * np.array(
+                [0.7, 0.9, 1.0], np.float32)
+        img = img + cv2.resize(ghosts, (W, H), interpolation=cv2.INTER_LINEAR)
         return img, strength
 
     @staticmethod
@@ -459,7 +644,6 @@ class Scene:
         between (error < 1e-3 px).
         """
         import cv2
-        from scipy.ndimage import map_coordinates
 
         cam = self.camera
         H, W = img.shape[:2]
@@ -474,10 +658,14 @@ class Scene:
         # a pixel of the shaken camera sees ray q (its frame) = Rsᵀ q in the steady frame
         src, _ = cv2.projectPoints((rays @ Rs).reshape(-1, 1, 3), np.zeros(3), np.zeros(3),
                                    cam.K, cam.dist)
-        off = (src.reshape(-1, 2) - grid).reshape(len(gy), len(gx), 2)
+        off = (src.reshape(-1, 2) - grid).reshape(len(gy), len(gx), 2).astype(np.float32)
+        # the offset grid is upsampled bilinearly (OpenCV's 1/32 weights: < 1e-3 px here, the
+        # offset changes by < 0.01 px between grid points)
         yy, xx = np.mgrid[0:H, 0:W].astype(np.float32)
-        coords = [yy / step, xx / step]
-        mx = xx + map_coordinates(off[..., 0], coords, order=1).astype(np.float32)
-        my = yy + map_coordinates(off[..., 1], coords, order=1).astype(np.float32)
+        cx, cy = xx / np.float32(step), yy / np.float32(step)
+        mx = xx + cv2.remap(np.ascontiguousarray(off[..., 0]), cx, cy, cv2.INTER_LINEAR,
+                            borderMode=cv2.BORDER_REPLICATE)
+        my = yy + cv2.remap(np.ascontiguousarray(off[..., 1]), cx, cy, cv2.INTER_LINEAR,
+                            borderMode=cv2.BORDER_REPLICATE)
         return cv2.remap(img.astype(np.float32), mx, my, cv2.INTER_CUBIC,
                          borderMode=cv2.BORDER_REPLICATE)

@@ -45,9 +45,7 @@ def simulate_scan(model, epoch: int, t_days: float, n_points: int, seed: int):
     f = (nx / 2) / math.tan(hfov / 2)
     K = np.array([[f, 0, (nx - 1) / 2], [0, f, (ny - 1) / 2], [0, 0, 1.0]])
     scanner = PinholeCamera(K=K, dist=np.zeros(5), R=R, C=C, width=nx, height=ny)
-    rays = scanner.rays(scanner.pixel_grid(), distorted=False)
-    lam0 = warm_start(T, epoch, scanner, distorted=False)
-    lam, hit = cast_rays(T, epoch, C, rays, lam0)
+    rays, lam, hit = _scan_hits(model, scanner, epoch)
     rng = np.random.default_rng([seed, 7, epoch])
     X = C + lam[hit, None] * rays[hit]
     if t_days > 0:
@@ -68,6 +66,33 @@ def simulate_scan(model, epoch: int, t_days: float, n_points: int, seed: int):
     grey = model.scene.texture.sample(X)[0] if model.scene.texture is not None else 0 * X[:, 0]
     intensity = np.clip(20000 + 6000 * grey, 0, 65535).astype(np.uint16)
     return X, intensity
+
+
+def _scan_hits(model, scanner, epoch: int):
+    """Rays, ranges and hits of the scanner's grid on the material heightfield of ``epoch``.
+
+    Epoch 1 reuses epoch 0's hits outside the collapse bowl (the same surface there, see
+    ``Scene.reference``) and casts again only the rays that hit inside it (cached per
+    scanner grid size on the scene).
+    """
+    T = model.terrain
+    cache = model.scene._refs
+    key = ("scan", scanner.width, scanner.height)
+    if key not in cache:
+        rays = scanner.rays(scanner.pixel_grid(), distorted=False)
+        lam0 = warm_start(T, 0, scanner, distorted=False)
+        cache[key] = (rays,) + tuple(cast_rays(T, 0, scanner.C, rays, lam0))
+    rays, lam, hit = cache[key]
+    if epoch == 0:
+        return rays, lam, hit
+    lam, hit = lam.copy(), hit.copy()
+    X = scanner.C + np.nan_to_num(lam)[:, None] * rays
+    redo = np.zeros(hit.size, bool)
+    redo[hit] = T.in_scar_cells(X[hit, 0], X[hit, 1])
+    idx = np.flatnonzero(redo)
+    if idx.size:
+        lam[idx], hit[idx] = cast_rays(T, 1, scanner.C, rays[idx], cache[key][1][idx])
+    return rays, lam, hit
 
 
 def write_las(path, xyz_world: np.ndarray, intensity: np.ndarray, crs: str,

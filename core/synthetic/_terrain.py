@@ -286,6 +286,20 @@ class Terrain:
         return lm[i, j]
 
     # ------------------------------------------------------------------ queries
+    def in_scar_cells(self, x, y) -> np.ndarray:
+        """True where (x, y) lies in a heightfield cell with a corner lowered by the
+        collapse (elsewhere epochs 0 and 1 are the same bilinear surface)."""
+        if not hasattr(self, "_scar_cells"):
+            s = self.scar_depth > 0
+            c = s[:-1, :-1] | s[1:, :-1] | s[:-1, 1:] | s[1:, 1:]
+            self._scar_cells = c
+        c = self._scar_cells
+        j = np.clip(np.floor((np.asarray(x) - self.x0) / self.cell).astype(np.int64), 0,
+                    c.shape[1] - 1)
+        i = np.clip(np.floor((np.asarray(y) - self.y0) / self.cell).astype(np.int64), 0,
+                    c.shape[0] - 1)
+        return c[i, j]
+
     def grid(self, epoch: int) -> np.ndarray:
         return self.h0 if epoch == 0 else self.h1
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..io.rasters import write_raster
 from ._model import site_model
-from ._motion import ZONES, displacement_local, landslide_weight, nominal_rates
+from ._motion import ZONES, apply_basis, landslide_weight, motion_basis, nominal_rates
 from ._params import SiteParams
 from ._render import Conditions
 from ._scans import crs_wkt, dem_grid, simulate_scan, write_las
@@ -135,14 +135,17 @@ def generate_site(out_dir: str | os.PathLike, params: SiteParams, preview: bool 
     t0 = params.t0
     tc = params.collapse_time
     progress(1)
-    # geometry of both epochs and the texture (the workers inherit them)
+    # geometry of the photo's pixel grid for both epochs, the texture and the surface terms
+    # of the pixels at rest (the workers inherit them); the undistorted grid's geometry is
+    # only needed by the truth files, written by this process while the workers render
     scene.ensure_texture()
+    progress(6)
     for e in (0, 1):
-        scene.reference(e, False)
         ref = scene.reference(e, True)
-        scene.surface_state(ref, 0.0)
+        scene.moving_state(ref, 0.0)
+        scene.prepare(ref)
     timings["geometry_s"] = round(time.perf_counter() - t_start, 2)
-    progress(12)
+    progress(10)
 
     # ------------------------------------------------------------------ photos
     items = schedule(params)
@@ -164,17 +167,27 @@ def generate_site(out_dir: str | os.PathLike, params: SiteParams, preview: bool 
 
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork"))
         futures = [pool.submit(_render_one, job) for job in jobs]
+    # progress: the truth files count for 25 %, the photos for 60 % (they run together)
+    done = {"files": 0.0, "photos": 0}
+
+    def report(files=None):
+        if files is not None:
+            done["files"] = files
+        progress(10 + 25 * done["files"] / 100.0 + 60 * done["photos"] / len(jobs))
+
     try:
-        others = _write_static_files(out, model, params, items, progress)
+        others = _write_static_files(out, model, params, items, report)
         results = []
         if futures is not None:
-            for k, f in enumerate(futures):
+            for f in futures:
                 results.append(f.result())
-                progress(40 + 50 * (k + 1) / len(jobs))
+                done["photos"] += 1
+                report()
         else:
-            for k, job in enumerate(jobs):
+            for job in jobs:
                 results.append(_render_one(job))
-                progress(40 + 50 * (k + 1) / len(jobs))
+                done["photos"] += 1
+                report()
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -289,7 +302,7 @@ def _write_static_files(out: Path, model, params, items, progress) -> dict:
                            "pixel_grid": "undistorted image of " + label})
         depth_info[sid] = f"truth/depth/{sid}/xyz.tif"
     _write_masks(out, model, label)
-    progress(20)
+    progress(25)
 
     # ------------------------------------------------------------------ scans and DEMs
     surf = out / "surfaces"
@@ -306,16 +319,16 @@ def _write_static_files(out: Path, model, params, items, progress) -> dict:
                      nodata=float("nan"), descriptions=["height_m"])
         surfaces.append(dict(id=sid, scan=f"surfaces/scan_{sid}.laz", dem=f"surfaces/dem_{sid}.tif",
                              valid_from=te, points=int(len(xyz_w))))
-    progress(28)
+        progress(25 + 25 * len(surfaces) / len(epochs))
 
     # ------------------------------------------------------------------ GCPs, RTS, ROIs
     gcp_rows = _write_gcps(out, model, gcp_photo, params)
     rts = _write_rts(out, model, params)
     _write_rois(out, model, params)
-    progress(34)
+    progress(70)
 
     disp_files = _write_truth_displacements(out, model, params, epochs)
-    progress(40)
+    progress(100)
     return dict(R_w=R_w, C_w=C_w, chunk=chunk, surfaces=surfaces, depth_info=depth_info,
                 gcp_rows=gcp_rows, rts=rts, disp_files=disp_files)
 
@@ -425,11 +438,12 @@ def _write_rts(out: Path, model, params) -> dict:
             g0 = rng.uniform(0, hours)
             gaps.append((g0, g0 + rng.uniform(6, 36)))
         pos_inst = None
+        basis = motion_basis(T, X0[:, 0], X0[:, 1])    # D(X0, t) = apply_basis(basis, t)
         for h in range(hours + 1):
             t = t_first + dt.timedelta(hours=h)
             if t < t_inst or (destroyed is not None and t >= destroyed):
                 continue
-            d = displacement_local(T, X0[:, 0], X0[:, 1], params.days_since_t0(t), tc_days)
+            d = apply_basis(basis, params.days_since_t0(t), tc_days)
             Wp = T.to_world(X0 + d)[0]
             if pos_inst is None:
                 pos_inst = Wp

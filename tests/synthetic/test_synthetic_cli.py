@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_sample_settings_of_the_bundled_site():
     p = load_generator_settings(ROOT / "sample_project" / "sample.toml")
     assert p.size == "medium" and p.width == 1600 and p.days == 30 and p.seed == 2024
-    assert p.height == 1066 and len(p.photo_times()) == 30 * 7
+    assert p.height == 1066 and len(p.photo_times()) == 30 * 3
     # the series crosses the end of summer time: local photo times stay on the schedule
     local = {t.astimezone(p.tz).strftime("%H:%M") for t in p.photo_times()}
     assert local == set(p.times)

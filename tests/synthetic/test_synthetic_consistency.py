@@ -349,7 +349,7 @@ def test_preview_and_labels(small_site):
 
 def test_deterministic(small_site, tmp_path):
     """Same seed → byte-identical photos, CSVs, scans and rasters (GeoPackage and DBF
-    headers hold write dates, so those are compared by content)."""
+    headers hold write dates, so those are compared by content); progress is reported."""
     import hashlib
 
     import geopandas as gpd
@@ -357,7 +357,12 @@ def test_deterministic(small_site, tmp_path):
     from diphorm.core.synthetic import generate_site
     from diphorm.core.synthetic._truth import params_of
 
-    generate_site(tmp_path / "again", params_of(small_site), workers=1)
+    seen = []
+    generate_site(tmp_path / "again", params_of(small_site), workers=1, progress=seen.append)
+    # the progress callback: percentages rising from the start to 100, one per photo at least
+    assert seen[0] <= 10 and seen[-1] == 100
+    assert all(b >= a for a, b in zip(seen, seen[1:])), seen
+    assert len(set(seen)) >= len(params_of(small_site).photo_times()) + 4
     files = [p.relative_to(small_site) for p in small_site.rglob("*")
              if p.is_file() and p.suffix not in {".gpkg", ".dbf"}
              and p.name != "generate_summary.json" and "preview" not in p.parts]
