@@ -558,12 +558,18 @@ class Scene:
         bgr = cv2.cvtColor(img8, cv2.COLOR_RGB2BGR)
         return (bgr, info) if return_info else bgr
 
-    def render_grey(self, t_utc, distorted: bool = True, lighting: str = "diffuse") -> np.ndarray:
-        """A clean float32 grey render (no weather, no noise, no shake), for tests."""
+    def render_grey(self, t_utc, distorted: bool = True, lighting: str = "diffuse",
+                    sun_time=None) -> np.ndarray:
+        """A clean float32 grey render (no weather, no noise, no shake), for tests.
+
+        ``lighting="diffuse"``: constant sun-free light; ``"sun"``: a clear sky with the sun
+        (direct light and cast shadows) at ``sun_time`` (default ``t_utc``), so that the
+        ground's motion and the light can be varied separately.
+        """
         cond = Conditions(noise=False, glare=False, lighting=lighting)
         t_days = self.params.days_since_t0(t_utc)
         ref = self.reference(self.epoch_at(t_days), distorted)
-        rgb, _, _ = self.radiance(ref, t_days, t_utc, cond)
+        rgb, _, _ = self.radiance(ref, t_days, sun_time or t_utc, cond)
         g = rgb @ np.array([0.299, 0.587, 0.114])
         return g.reshape(self.camera.height, self.camera.width).astype(np.float32)
 

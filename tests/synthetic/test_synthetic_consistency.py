@@ -70,7 +70,8 @@ def _lk_shift(A, B, cx, cy, half=15, guess=(0.0, 0.0), iters=50):
 HALF = 10  # correlation patch 21 × 21 px (≈ 14 m on the ground at 480 px)
 
 
-def test_texture_moves_with_true_displacement(small_site, site_params, true_camera):
+@pytest.mark.parametrize("lighting", ["diffuse", "sun"])
+def test_texture_moves_with_true_displacement(small_site, site_params, true_camera, lighting):
     """(1) Texture around high-contrast points moves by the projection of the 3D truth.
 
     A patch measures the mean motion of its texture, so the expected value is the mean of the
@@ -81,12 +82,25 @@ def test_texture_moves_with_true_displacement(small_site, site_params, true_came
     X and X + true_displacement(X) with cv2.projectPoints, X being read from the truth depth
     map. Tolerance 0.05 px (the issue's): texture is band-limited to ~0.5 px,
     so interpolation bias of the correlation is ≲ 0.01 px.
+
+    ``sun``: the same with direct sunlight and cast shadows, the sun held at the time of the
+    first photo in both renders: the relief shading moves with the ground like the texture
+    (cast shadows do not, so the points are taken where the sun is not hidden), same
+    tolerance (the error budget, benchmarks/error_budget.py, shows the light of a pair, not
+    the renderer, sets the floor of real pairs).
     """
+    from diphorm.core.synthetic._model import site_model
+
     params = dataclasses.replace(site_params, collapse_day=60.0)
     t0 = params.t0
     t1 = t0 + dt.timedelta(days=45)
-    A = render_photo(params, t0)
-    B = render_photo(params, t1)
+    if lighting == "diffuse":
+        A = render_photo(params, t0)
+        B = render_photo(params, t1)
+    else:
+        scene = site_model(params).scene
+        A = scene.render_grey(t0, lighting="sun", sun_time=t0)
+        B = scene.render_grey(t1, lighting="sun", sun_time=t0)
     xyz = _read_xyz(small_site, "e0")
     aoi = cv2.imread(str(small_site / "masks" / "cam1_aoi.png"), cv2.IMREAD_GRAYSCALE) > 0
     # candidate points: strongest texture inside the AOI, away from the borders
