@@ -43,12 +43,13 @@ def _scale_site(src: Path, dst: Path, days: int) -> list:
     for cf in cam_files:
         d = json.loads(cf.read_text())
         sx, sy = W / d["width"], H / d["height"]
-        K = np.array(d["K"], float)
-        K[0] *= sx
-        K[1] *= sy
+        K0 = np.array(d["K"], float)
+        K = K0.copy()
+        K[0, :2] *= sx
+        K[1, 1] *= sy
         # pixel centres: x' + 0.5 = sx (x + 0.5)
-        K[0, 2] = sx * (K[0, 2] + 0.5) - 0.5
-        K[1, 2] = sy * (K[1, 2] + 0.5) - 0.5
+        K[0, 2] = sx * (K0[0, 2] + 0.5) - 0.5
+        K[1, 2] = sy * (K0[1, 2] + 0.5) - 0.5
         d.update(K=K.tolist(), width=W, height=H)
         cf.write_text(json.dumps(d, indent=2))
     for m in (dst / "masks").glob("*.png"):
