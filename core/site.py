@@ -43,6 +43,8 @@ DIC_KEYS = {
     "shape": ((str,), lambda v: v in ("translation", "affine"), '"translation" or "affine"'),
     "similarity": ((str,), lambda v: v in ("ncc", "gradient"), '"ncc" or "gradient"'),
     "median_threshold": ((int, float), lambda v: v >= 0, "a number ≥ 0 (0 = off)"),
+    "median_eps_px": ((int, float), lambda v: v > 0, "a number > 0 (px)"),
+    "affine_min_px": ((int, float), lambda v: v >= 0, "a number ≥ 0 (px)"),
 }
 PROJECTION_KEYS = {
     "theta_max_deg": ((int, float), lambda v: 0 < v <= 90, "a number in (0, 90]"),

@@ -109,6 +109,7 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
     return _hash({
         "camera": {k: camera.to_dict()[k] for k in ("K", "dist", "R", "t", "width", "height")},
         "masks": {k: _file_hash(p) for k, p in sorted(cam.masks.items())},
+        "undistort": "cubic",
         "mask_space": cam.mask_space,
         "surface": _file_hash(surface.file) if surface.file else _file_hash(surface.dem),
         "dic": dic, "projection": site.projection, "stabilise": site.stabilise,
@@ -202,17 +203,23 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
 
     aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
     stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
+    veg = _mask(cam.masks.get("vegetation"), cam.mask_space, camera, cache_dir)
+    if aoi is not None and veg is not None:
+        # vegetation changes from photo to photo: its patches are the error budget's tail
+        # (benchmarks/error_budget.py); the run does not correlate them
+        aoi = aoi & ~veg
     out = {}
     for ep_id, (dm, _) in depth_maps.items():
         control = (_control_pixels(site, dm, stable) if stable is not None
                    else np.zeros((camera.height, camera.width), bool))
-        if not control.any():
+        if not control.any() and veg is None:
             out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
                           "space": cam.mask_space, "aoi_img": aoi, "stable_img": stable,
                           "control_img": control}
             continue
         key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
-                     "stable": _file_hash(cam.masks.get("stable")), "epoch": ep_id,
+                     "stable": _file_hash(cam.masks.get("stable")),
+                     "vegetation": _file_hash(cam.masks.get("vegetation")), "epoch": ep_id,
                      "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
         folder = Path(cache_dir) / "masks"
         folder.mkdir(parents=True, exist_ok=True)

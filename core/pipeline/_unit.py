@@ -114,8 +114,11 @@ def run_pair(task: PairTask) -> PairOutcome:
     try:
         camera = Camera.load(task.camera_file)
         cache = task.cache_dir
-        ref = undistort_image(read_image(task.ref_path, grey=True), camera, cache_dir=cache)
-        later = undistort_image(read_image(task.later_path, grey=True), camera, cache_dir=cache)
+        # cubic resampling: 0.002–0.013 px less error than linear (benchmarks/error_budget.py)
+        ref = undistort_image(read_image(task.ref_path, grey=True), camera, cache_dir=cache,
+                              interpolation="cubic")
+        later = undistort_image(read_image(task.later_path, grey=True), camera, cache_dir=cache,
+                                interpolation="cubic")
         params = DicParams(**task.dic)
         aoi = _mask(task.aoi_mask, task.mask_space, camera, cache)
         motion = None
