@@ -47,6 +47,8 @@ def _frames(store, camera):
         if epoch not in tables:
             tables[epoch] = ms.node_table(store, camera, epoch)
         t = tables[epoch]
+        if node_id >= len(t["node_id"]):          # no node rows on that epoch
+            continue
         out.append({k: t[k][node_id] for k in ("x", "y", "z", "col", "row", "theta_deg",
                                                 "gsd_m")} | {"node_id": node_id})
     nodes = pd.DataFrame(out)

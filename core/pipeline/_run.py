@@ -305,6 +305,18 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     dic = _dic_params(site, 1 if n_workers > 1 else None)
     uniq = {e.id: e for e in epochs}
     settings = {e: _pair_settings(site, cam, camera, dic, s) for e, s in uniq.items()}
+    depth = {}
+    if not options.dry_run:
+        depth = _depth_maps(site, camera, list(uniq.values()), cache_dir, report, cam_id,
+                            progress_text)
+        # the photos of an epoch without a surface are left out of the record (the failure
+        # is reported): no pair can be projected there, and no value is extrapolated into it
+        keep = [i for i in range(len(photos)) if epochs[i].id in depth]
+        photos = [photos[i] for i in keep]
+        epochs = [epochs[i] for i in keep]
+        creport["photos"] = len(photos)
+        if len(photos) < 2:
+            return
     epoch_starts = [i for i in range(1, len(photos)) if epochs[i].id != epochs[i - 1].id]
     pairs = pairs_for(len(photos), pairing, k=k, epoch_starts=epoch_starts)
     done = {e: ms.done_pairs(store, cam_id, s) for e, s in settings.items()} \
@@ -318,8 +330,6 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     if options.dry_run:
         return
 
-    depth = _depth_maps(site, camera, list(uniq.values()), cache_dir, report, cam_id,
-                        progress_text)
     masks = _run_masks(site, cam, camera, depth, cache_dir)
     _node_grid(cam, camera, dic, depth, masks, store)
     tasks = []

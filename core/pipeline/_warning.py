@@ -21,7 +21,7 @@ import logging
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, DiphormError
 
 __all__ = ["warning_thresholds", "update_warnings", "detect_camera_collapses"]
 
@@ -89,6 +89,11 @@ def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int 
     from ..io.images import read_image
     from ..store import _monitoring as ms
 
+    # only photos that correlated in at least one pair (a corrupt or knocked photo is not a
+    # collapse)
+    used = {r["ref_image"] for r in ms.pair_motions(store, cam_id)} | \
+        {r["later_image"] for r in ms.pair_motions(store, cam_id)}
+    photos = [p for p in photos if p.image in used]
     if len(photos) < 6:
         return
     cam = site.camera(cam_id)
@@ -104,7 +109,13 @@ def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int 
         from ._unit import _mask
 
         valid = _mask(cam.masks["aoi"], cam.mask_space, camera, cache)
-    events = detect_collapses([loader(p) for p in seq], [p.time_utc for p in seq], valid=valid)
+    try:
+        events = detect_collapses([loader(p) for p in seq], [p.time_utc for p in seq],
+                                  valid=valid)
+    except DiphormError as exc:
+        report.warnings.append({"camera": cam_id, "warning": f"collapse detection skipped: "
+                                f"{str(exc).splitlines()[0]}"})
+        return
     if not events:
         return
     from ._export import _frames
