@@ -5,7 +5,7 @@ from __future__ import annotations
 import datetime as dt
 import json
 
-from conftest import H, W, jpeg_bytes
+from acq_helpers import H, W, jpeg_bytes
 
 from diphorm.core.acquisition import ingest_site
 from diphorm.core.store import open_site_store

@@ -9,7 +9,7 @@ import threading
 import time
 
 import pytest
-from conftest import jpeg_bytes
+from acq_helpers import jpeg_bytes
 
 from diphorm.core.acquisition import ingest_site
 from diphorm.core.store import open_site_store

@@ -6,7 +6,7 @@ import datetime as dt
 from zoneinfo import ZoneInfo
 
 import pytest
-from conftest import H, W, jpeg_bytes
+from acq_helpers import H, W, jpeg_bytes
 
 from diphorm.core.acquisition import capture_time, jpeg_problem, jpeg_size, name_problem
 

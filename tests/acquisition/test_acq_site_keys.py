@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import write_site
+from acq_helpers import write_site
 
 from diphorm.core.errors import ConfigError
 from diphorm.core.site import load_site
