@@ -40,6 +40,9 @@ DIC_KEYS = {
     "interp_order": ((int,), lambda v: v in (3, 5), "3 or 5"),
     "coarse_levels": ((int,), lambda v: v in (0, 1), "0 or 1"),
     "workers": _POS_INT, "block": _POS_INT,
+    "shape": ((str,), lambda v: v in ("translation", "affine"), '"translation" or "affine"'),
+    "similarity": ((str,), lambda v: v in ("ncc", "gradient"), '"ncc" or "gradient"'),
+    "median_threshold": ((int, float), lambda v: v >= 0, "a number ≥ 0 (0 = off)"),
 }
 PROJECTION_KEYS = {
     "theta_max_deg": ((int, float), lambda v: 0 < v <= 90, "a number in (0, 90]"),
@@ -85,7 +88,8 @@ RUN_KEYS = {
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
-            "targets", "dic", "projection", "quality", "stabilise", "run", "truth", "generator"}
+            "targets", "dic", "projection", "quality", "stabilise", "run", "warning", "truth",
+            "generator"}
 
 
 @dataclass
@@ -475,6 +479,9 @@ def load_site(path, check_files: bool = True) -> Site:
         targets["series"] = ck.path_key(targets, "series", "targets", required=False)
         ck.typed(targets, "id_field", (str,), "targets", required=False)
 
+    # [warning] (velocity/acceleration thresholds per level, windows): its values are checked
+    # where the run builds them (diphorm.core.pipeline.warning_thresholds)
+    ck.typed(doc, "warning", (dict,), "", required=False)
     truth = ck.typed(doc, "truth", (dict,), "", required=False)
     generator = ck.typed(doc, "generator", (dict,), "", required=False)
     return Site(
