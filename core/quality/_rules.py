@@ -8,12 +8,11 @@ when one of these holds, checked in this order (the first gives the reason):
 ==============  ===========================================================================
 reason          rule (default thresholds; ``[quality.rules]`` in site.toml overrides them)
 ==============  ===========================================================================
-obstruction     ``obstruction ≥ obstruction_min`` (0.03): blocks that lost their texture and
-                darkened against the reference (checked first: a dark object in front of
-                the lens also lowers the brightness)
 darkness        ``brightness < dark_brightness_max`` (0.43) and, once the reference is known,
                 ``brightness < dark_ratio_max`` (0.95) × its brightness: auto-exposure
                 could not lift it
+obstruction     ``obstruction ≥ obstruction_min`` (0.03): blocks that lost their texture and
+                darkened against the reference
 rain            ``streaks_ratio ≥ rain_streaks_min`` (1.4): thin near-vertical lines
 fog             ``haze_excess ≥ fog_excess_min`` (0.76) and ``saturation_ratio <
                 fog_saturation_max`` (0.30) or ``contrast_ratio < fog_contrast_max`` (0.35):
@@ -136,8 +135,8 @@ def _unusable_tests(m: dict, r: Rules):
         return x / t if above else t / max(x, 1e-6)
 
     return (
-        ("obstruction", _ge(ob, r.obstruction_min), close(ob, r.obstruction_min)),
         ("darkness", dark, close(b, r.dark_brightness_max, False)),
+        ("obstruction", _ge(ob, r.obstruction_min), close(ob, r.obstruction_min)),
         ("rain", _ge(st, r.rain_streaks_min), close(st, r.rain_streaks_min)),
         ("fog", _ge(hx, r.fog_excess_min) and (_lt(sr, r.fog_saturation_max)
                                                or _lt(cr, r.fog_contrast_max)),
