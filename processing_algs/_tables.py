@@ -2,22 +2,14 @@
 
 from __future__ import annotations
 
-from qgis.core import QgsCoordinateReferenceSystem, QgsFeature, QgsField, QgsFields, QgsWkbTypes
+from qgis.core import QgsCoordinateReferenceSystem, QgsFeature, QgsFields
 
+from ..diphorm_qgis.compat import make_field, qgis_enum
 
-def _field(name: str, kind: type) -> QgsField:
-    """A QgsField of a Python type, with QMetaType where QGIS takes it (3.38+, Qt 6)."""
-    try:
-        from qgis.PyQt.QtCore import QMetaType
-
-        t = {str: QMetaType.Type.QString, int: QMetaType.Type.Int,
-             float: QMetaType.Type.Double}[kind]
-        return QgsField(name, t)
-    except TypeError:       # QGIS < 3.38 takes a QVariant type
-        from qgis.PyQt.QtCore import QVariant
-
-        return QgsField(name, {str: QVariant.String, int: QVariant.Int,
-                               float: QVariant.Double}[kind])
+#: A table output (features without geometry), in the spelling this QGIS takes.
+SOURCE_TABLE = qgis_enum("Qgis.ProcessingSourceType.Vector", "QgsProcessing.SourceType.TypeVector")
+NO_GEOMETRY = qgis_enum("Qgis.WkbType.NoGeometry", "QgsWkbTypes.Type.NoGeometry")
+_TYPE_NAMES = {str: "QString", int: "Int", float: "Double"}
 
 
 def write_table(alg, parameters, name, context, columns, rows):
@@ -29,9 +21,9 @@ def write_table(alg, parameters, name, context, columns, rows):
 
     fields = QgsFields()
     for col, kind in columns:
-        fields.append(_field(col, kind))
-    sink, dest = alg.parameterAsSink(parameters, name, context, fields,
-                                     QgsWkbTypes.NoGeometry, QgsCoordinateReferenceSystem())
+        fields.append(make_field(col, _TYPE_NAMES[kind]))
+    sink, dest = alg.parameterAsSink(parameters, name, context, fields, NO_GEOMETRY,
+                                     QgsCoordinateReferenceSystem())
     if sink is None:
         raise QgsProcessingException(alg.invalidSinkError(parameters, name))
     for row in rows:

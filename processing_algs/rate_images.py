@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingException,
     QgsProcessingOutputNumber,
     QgsProcessingParameterBoolean,
@@ -12,7 +11,8 @@ from qgis.core import (
     QgsProcessingParameterString,
 )
 
-from ._tables import write_table
+from ..diphorm_qgis.compat import FILE_FOLDER
+from ._tables import SOURCE_TABLE, write_table
 from .algorithm import DiphormAlgorithm
 
 MEASURES = (("ncc_share", float), ("brightness", float), ("contrast", float),
@@ -58,14 +58,14 @@ class RateImagesAlgorithm(DiphormAlgorithm):
             optional=True))
         self.addParameter(QgsProcessingParameterFile(
             self.FOLDER, self.tr("…or a folder of photos"),
-            behavior=QgsProcessingParameterFile.Folder, optional=True))
+            behavior=FILE_FOLDER, optional=True))
         self.addParameter(QgsProcessingParameterString(
             self.PATTERN, self.tr("Photo names (folder only)"), defaultValue="*.jpg"))
         self.addParameter(QgsProcessingParameterBoolean(
             self.FORCE, self.tr("Rate again the photos already rated (site only)"),
             defaultValue=False))
         self.addParameter(QgsProcessingParameterFeatureSink(
-            self.OUTPUT, self.tr("Photo ratings"), QgsProcessing.TypeVector))
+            self.OUTPUT, self.tr("Photo ratings"), SOURCE_TABLE))
         self.addOutput(QgsProcessingOutputNumber("RATED", self.tr("Photos rated")))
         self.addOutput(QgsProcessingOutputNumber("UNUSABLE", self.tr("Rated 1 (unusable)")))
 

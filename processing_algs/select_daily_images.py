@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from qgis.core import (
-    QgsProcessing,
     QgsProcessingOutputNumber,
     QgsProcessingParameterFeatureSink,
     QgsProcessingParameterFile,
 )
 
-from ._tables import write_table
+from ._tables import SOURCE_TABLE, write_table
 from .algorithm import DiphormAlgorithm
 
 COLUMNS = (("camera", str), ("day", str), ("rank", int), ("image", str), ("rating", int),
@@ -42,9 +41,9 @@ class SelectDailyImagesAlgorithm(DiphormAlgorithm):
         self.addParameter(QgsProcessingParameterFile(
             self.SITE, self.tr("Site file (site.toml)"), fileFilter="Site file (site.toml)"))
         self.addParameter(QgsProcessingParameterFeatureSink(
-            self.OUTPUT, self.tr("Selected photos"), QgsProcessing.TypeVector))
+            self.OUTPUT, self.tr("Selected photos"), SOURCE_TABLE))
         self.addParameter(QgsProcessingParameterFeatureSink(
-            self.GAPS, self.tr("Days without a usable photo"), QgsProcessing.TypeVector))
+            self.GAPS, self.tr("Days without a usable photo"), SOURCE_TABLE))
         self.addOutput(QgsProcessingOutputNumber("SELECTED", self.tr("Photos selected")))
         self.addOutput(QgsProcessingOutputNumber("GAP_DAYS", self.tr("Gap days")))
 
