@@ -149,6 +149,12 @@ def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
                                   "[[surfaces]]); the photos of this epoch are not processed")
             progress_text(f"{cam_id}: depth map of surface {ep.id}")
             dm, folder, hit = cached_depth_map(camera, src, cache_dir, crs=site.crs)
+            if not hit:
+                # the workers read it from the cache: use the same numbers here, so that a
+                # run resumed after a kill writes the same node rows to the last digit
+                from ..io.depthmap_io import read_depth_map
+
+                dm = read_depth_map(folder)
             out[ep.id] = (dm, folder)
             log.info("depth map %s/%s: %s", cam_id, ep.id, "cached" if hit else "built")
         except DiphormError as exc:
@@ -386,7 +392,10 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report)
     _drift(site, store, cam_id, photos, report)
-    if creport.get("series_rows") or creport.get("pairs_computed"):
+    # collapse detection and the ROI levels follow each new series; done once per series (a
+    # run killed before them does them next time)
+    series_key = store.meta(f"series:{cam_id}")
+    if series_key and store.meta(f"warned:{cam_id}") != series_key:
         from ._warning import detect_camera_collapses, update_warnings
 
         say = progress_text or (lambda s: None)
@@ -394,6 +403,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         detect_camera_collapses(site, store, cam_id, photos, report)
         say(f"{cam_id}: early warning")
         update_warnings(site, store, cam_id, report)
+        store.set_meta(f"warned:{cam_id}", series_key)
 
 
 def _drift(site, store, cam_id, photos, report) -> None:
@@ -530,6 +540,55 @@ def _selected_photos(site, selected) -> dict:
     return out
 
 
+class _SiteLock:
+    """One run of a site at a time: an exclusive lock on ``SITE/.diphorm-run.lock``.
+
+    Held for the whole run (released by the system if the process is killed). Where the
+    platform has no ``fcntl`` (Windows) the run goes on unlocked.
+    """
+
+    def __init__(self, site):
+        self.path = Path(site.root) / ".diphorm-run.lock"
+        self.fh = None
+
+    def __enter__(self):
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - Windows
+            return self
+        self.fh = open(self.path, "a+")
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self.fh.seek(0)
+            who = self.fh.read().strip() or "another process"
+            self.fh.close()
+            self.fh = None
+            raise ConfigError(f"another diphorm run of {self.path.parent} is running ({who}): "
+                              "wait for it to finish") from None
+        self.fh.seek(0)
+        self.fh.truncate()
+        import os
+
+        self.fh.write(f"pid {os.getpid()}")
+        self.fh.flush()
+        return self
+
+    def __exit__(self, *exc):
+        if self.fh is not None:
+            self.fh.close()
+
+
+def _clean_partial_files(site) -> None:
+    """Remove the temporary files a killed run left in ``SITE/cache`` (``.<name>.tmp…``);
+    only while this run holds the site's lock."""
+    cache = Path(site.root) / "cache"
+    if cache.is_dir():
+        for p in cache.rglob(".*.tmp*"):
+            if p.is_file():
+                p.unlink()
+
+
 def run_site(site, options: RunOptions | None = None, progress=None, is_cancelled=None,
              progress_text=None) -> RunReport:
     """The whole daily run of a site: ingest → rate → select → pairs → series.
@@ -574,7 +633,10 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
         if is_cancelled is not None and is_cancelled():
             raise CancelledError("the run was cancelled; what is done is kept")
 
-    with open_site_store(site) as store:
+    lock = _SiteLock(site)
+    with lock, open_site_store(site) as store:
+        if not options.dry_run:
+            _clean_partial_files(site)
         run_id = None
         if not options.dry_run:
             run_id = ms.start_run(store, __version__, _hash(run_settings(site)),
@@ -645,12 +707,14 @@ def _products(site, store, cams, report, say) -> None:
     from ._export import export_site
 
     for cid in cams:
-        if not report.cameras.get(cid, {}).get("series_rows"):
-            continue
+        key = store.meta(f"series:{cid}")
+        if not key or store.meta(f"products:{cid}") == key:
+            continue            # no series, or its products are written already
         say(f"{cid}: products")
         try:
             files = export_site(site, store, camera=cid)
-            report.cameras[cid]["products"] = files.get(cid, {})
+            report.cameras.setdefault(cid, {})["products"] = files.get(cid, {})
+            store.set_meta(f"products:{cid}", key)
         except (DiphormError, ValueError, OSError) as exc:
             msg = str(exc).splitlines()[0]
             report.warnings.append({"camera": cid, "warning": f"products not written: {msg}"})
