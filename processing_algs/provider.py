@@ -9,7 +9,9 @@ from qgis.PyQt.QtGui import QIcon
 
 from .build_depth_map import BuildDepthMapAlgorithm
 from .calibrate_camera import CalibrateCameraAlgorithm
+from .compare_targets import CompareTargetsAlgorithm
 from .coregister_clouds import CoregisterCloudsAlgorithm
+from .export_products import ExportProductsAlgorithm
 from .image_displacement import ImageDisplacementAlgorithm
 from .import_camera import ImportCameraAlgorithm
 from .ingest_photos import IngestPhotosAlgorithm
@@ -50,5 +52,7 @@ class DiphormProvider(QgsProcessingProvider):
             RateImagesAlgorithm(),
             SelectDailyImagesAlgorithm(),
             RunMonitoringAlgorithm(),
+            ExportProductsAlgorithm(),
+            CompareTargetsAlgorithm(),
         ):
             self.addAlgorithm(alg)
