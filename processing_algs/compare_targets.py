@@ -58,8 +58,8 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
         "The IDW spreads a few targets over the whole grid: read the difference near the "
         "targets, not between them.\n\n"
         "The site's store must hold a run ('Run the monitoring').\n\n"
-        "Command line: diphorm compare SITE --nodes node_series.csv [--radius 5] "
-        "[--direction AZ,INC] (the IDW maps: diphorm export SITE --what raster,compare)"
+        "Command line (the table; the IDW maps are this algorithm's): diphorm compare SITE "
+        "--nodes node_series.csv [--radius 5] [--direction AZ,INC]"
     )
 
     SITE = "SITE"

@@ -258,6 +258,16 @@ def _table(path):
     return fields, rows
 
 
+def _site_targets_rts(site_toml):
+    from diphorm.core.io.rts import read_rts_series, read_rts_targets
+    from diphorm.core.site import load_site
+
+    site = load_site(site_toml, check_files=False)
+    targets = read_rts_targets(site.targets["points"], id_field="id", crs=site.crs)
+    rts = read_rts_series(site.targets["series"], timezone=site.timezone)
+    return site, targets, rts
+
+
 def _agree(row, want):
     assert row["n"] == want["n"]
     for k in ("rmse_mm", "bias_mm", "r"):
@@ -270,9 +280,7 @@ def _agree(row, want):
 def test_compare_targets_table_idw_and_difference(run_alg, ran_site, core_comparison,
                                                   tmp_path):
     from diphorm.core.analysis import idw_grid, target_period_values
-    from diphorm.core.io.rts import read_rts_series, read_rts_targets
     from diphorm.core.products import grid_from_raster
-    from diphorm.core.site import load_site
 
     want = core_comparison["summary"]
     assert want["overall"]["n"] > 0
@@ -308,9 +316,7 @@ def test_compare_targets_table_idw_and_difference(run_alg, ran_site, core_compar
     # QGIS's IDW = our own idw_grid (power 2, every target) on the same points: the same
     # formula at the same cell centres, so they differ only by the float32 storage of the
     # GeoTIFF (2⁻²⁴ ≈ 6e-8 relative): tolerance 1e-6 of the largest value
-    site = load_site(ran_site, check_files=False)
-    targets = read_rts_targets(site.targets["points"], id_field="id", crs=site.crs)
-    rts = read_rts_series(site.targets["series"], timezone=site.timezone)
+    _, targets, rts = _site_targets_rts(ran_site)
     period = json.loads(res["OUTPUT_SUMMARY"])["period"]
     tv = target_period_values(rts, targets, *period)
     tv = tv[np.isfinite(tv["value_mm"])]
@@ -353,9 +359,7 @@ def test_compare_along_a_direction(run_alg, ran_site, core_comparison, tmp_path)
     """Along 180°/43° (the paper's 43° from the vertical): the core's numbers for that
     direction, not the magnitude's."""
     from diphorm.core.analysis import compare_with_targets
-    from diphorm.core.io.rts import read_rts_series, read_rts_targets
     from diphorm.core.pipeline._export import _frames
-    from diphorm.core.site import load_site
     from diphorm.core.store import open_site_store
 
     radius = core_comparison["summary"]["radius_m"]
@@ -363,11 +367,9 @@ def test_compare_along_a_direction(run_alg, ran_site, core_comparison, tmp_path)
         "SITE": str(ran_site), "RADIUS": radius, "DIRECTION_AZ": 180.0, "DIRECTION_INC": 43.0,
         "OUTPUT_TABLE": str(tmp_path / "cmp.csv"), "OUTPUT_IDW": str(tmp_path / "idw.tif"),
         "OUTPUT_DIFFERENCE": str(tmp_path / "diff.tif")})
-    site = load_site(ran_site, check_files=False)
+    site, targets, rts = _site_targets_rts(ran_site)
     with open_site_store(site, create=False) as store:
         series, nodes = _frames(store, "cam1")
-    targets = read_rts_targets(site.targets["points"], id_field="id", crs=site.crs)
-    rts = read_rts_series(site.targets["series"], timezone=site.timezone)
     want = compare_with_targets(series, nodes, targets, rts, radius_m=radius,
                                 direction=(180.0, 43.0)).metrics
     _, rows = _table(res["OUTPUT_TABLE"])
