@@ -28,7 +28,6 @@ from qgis.core import (
 
 from ..diphorm_qgis.compat import NUMBER_DOUBLE, make_field, qgis_enum
 from .algorithm import DiphormAlgorithm
-from .export_products import site_and_store
 
 SOURCE_TABLE = qgis_enum("Qgis.ProcessingSourceType.Vector", "QgsProcessing.SourceType.TypeVector")
 NO_GEOMETRY = qgis_enum("Qgis.WkbType.NoGeometry", "QgsWkbTypes.Type.NoGeometry")
@@ -58,8 +57,9 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
         "The IDW spreads a few targets over the whole grid: read the difference near the "
         "targets, not between them.\n\n"
         "The site's store must hold a run ('Run the monitoring').\n\n"
-        "Command line (the table; the IDW maps are this algorithm's): diphorm compare SITE "
-        "--nodes node_series.csv [--radius 5] [--direction AZ,INC]"
+        "The IDW maps have no command of their own; the table's command:\n\n"
+        "Command line: diphorm compare SITE --nodes node_series.csv [--radius 5] "
+        "[--direction AZ,INC]"
     )
 
     SITE = "SITE"
@@ -142,12 +142,13 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
             raise InputError(f"{site.file} has no [targets] with points and series: add the "
                              "RTS target layer and its series CSV (docs/site_toml.md) to "
                              "compare with the total station")
-        site, store = site_and_store(site_file)
-        with store:
+        from ..core.store import open_site_store
+
+        with open_site_store(site, create=False) as store:
             cmp, rts, targets, map_path, t_from, t_to, cam = self._compare(
                 site, store, camera, radius, direction, feedback)
         feedback.setProgress(40)
-        self._write_table(parameters, context, cmp)
+        table = self._write_table(parameters, context, cmp)
         tv = target_period_values(rts, targets, t_from, t_to, direction)
         stats, idw_path, diff_path = self._idw(parameters, context, feedback, site, map_path,
                                                tv, (t_from, t_to), direction, power)
@@ -164,7 +165,7 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
         if stats["n"]:
             feedback.pushInfo(f"DIPHORM − IDW: mean {stats['mean_mm']:+.2f} mm, RMSE "
                               f"{stats['rmse_mm']:.2f} mm over {stats['n']} cells")
-        return {self.OUTPUT_TABLE: self._table_id, self.OUTPUT_IDW: idw_path,
+        return {self.OUTPUT_TABLE: table, self.OUTPUT_IDW: idw_path,
                 self.OUTPUT_DIFFERENCE: diff_path, self.OUTPUT_MAP: map_path,
                 self.OUTPUT_RMSE: o["rmse_mm"], self.OUTPUT_N: o["n"],
                 self.OUTPUT_SUMMARY: json.dumps(summary, default=str)}
@@ -208,12 +209,13 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
         t = series["time_utc"]
         return cmp, rts, targets, map_path, t.min(), t.max(), cam
 
-    def _write_table(self, parameters, context, cmp) -> None:
+    def _write_table(self, parameters, context, cmp) -> str:
+        """The table per target and overall; returns the sink's destination id."""
         fields = QgsFields()
         for name, kind in (("target", "QString"), ("n", "Int"), ("rmse_mm", "Double"),
                            ("bias_mm", "Double"), ("r", "Double")):
             fields.append(make_field(name, kind))
-        sink, self._table_id = self.parameterAsSink(parameters, self.OUTPUT_TABLE, context,
+        sink, dest = self.parameterAsSink(parameters, self.OUTPUT_TABLE, context,
                                                     fields, NO_GEOMETRY,
                                                     QgsCoordinateReferenceSystem())
         if sink is None:
@@ -223,6 +225,7 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
             f.setAttributes([str(tid), int(m["n"]), m["rmse_mm"], m["bias_mm"], m["r"]])
             sink.addFeature(f, FAST_INSERT)
         del sink                                 # flushes a file sink
+        return dest
 
     def _idw(self, parameters, context, feedback, site, map_path, tv, period, direction,
              power):
