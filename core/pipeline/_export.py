@@ -104,7 +104,8 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         if t_to <= t_from:
             raise InputError(f"the period {t_from} → {t_to} is empty: check --from/--to")
         sub = series[(series["time_utc"] >= t_from) & (series["time_utc"] <= t_to)]
-        tag = f"{t_from:%Y%m%d}_{t_to:%Y%m%d}"
+        # the folder and file names carry the period's local days (what the user asked for)
+        tag = f"{t_from.tz_convert(site.timezone):%Y%m%d}_{t_to.tz_convert(site.timezone):%Y%m%d}"
         odir = out_root / cam / tag
         odir.mkdir(parents=True, exist_ok=True)
         res: dict = {}

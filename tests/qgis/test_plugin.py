@@ -22,6 +22,11 @@ EXPECTED_ALGORITHMS = {
     "diphorm:projectdisplacements": "daily",
     "diphorm:stabiliseimages": "daily",
     "diphorm:runmonitoring": "daily",
+    "diphorm:ingestphotos": "daily",
+    "diphorm:rateimages": "daily",
+    "diphorm:selectdailyimages": "daily",
+    "diphorm:comparetargets": "analysis",
+    "diphorm:exportproducts": "export",
 }
 
 
