@@ -5,8 +5,7 @@ Example::
     diphorm stabilise ref.jpg later_photos/ --camera cam1.json --stable-mask stable.png \\
         --out motion.csv --plot motion.png --json
 
-(The site form, ``diphorm stabilise SITE`` over the selected photos of the store, comes with the
-site's photo selection.)
+    diphorm stabilise SITE --out motion.csv --plot motion.png    # the record, from the store
 """
 
 from __future__ import annotations
@@ -84,12 +83,15 @@ def register(subparsers, common) -> None:
             "Photos must be undistorted with the camera given. Example: diphorm stabilise "
             "ref.jpg later/ --camera cam1.json --stable-mask stable.png --out motion.csv "
             "--plot motion.png"))
-    p.add_argument("reference", metavar="REF", help="reference photo (undistorted)")
-    p.add_argument("later", metavar="LATER", nargs="+",
+    p.add_argument("reference", metavar="REF|SITE",
+                   help="reference photo (undistorted); or a site folder / site.toml: the "
+                        "motion of its record, as the daily run measured it")
+    p.add_argument("later", metavar="LATER", nargs="*",
                    help="later photos of the same camera, or folders of them")
     add_motion_options(p, with_stable_mask=False)
-    p.add_argument("--stable-mask", metavar="MASK", required=True,
-                   help="stable-anchor image, same size as REF, non-zero = stable")
+    p.add_argument("--stable-mask", metavar="MASK",
+                   help="stable-anchor image, same size as REF, non-zero = stable (photos)")
+    p.add_argument("--site-camera", metavar="ID", help="with SITE: the camera (default: first)")
     p.add_argument("--patch", type=int, default=d.patch, help=f"anchor patch, px ({d.patch})")
     p.add_argument("--spacing", type=int, default=d.spacing,
                    help=f"anchor grid spacing, px ({d.spacing})")
@@ -126,8 +128,49 @@ def _photos(items, reference) -> list:
     return out
 
 
+def _is_site(arg) -> bool:
+    q = Path(arg)
+    return (q.is_dir() and (q / "site.toml").is_file()) or q.suffix.lower() == ".toml"
+
+
+def run_site_form(args):
+    """``diphorm stabilise SITE``: the camera motion of the record, from the store."""
+    from ..pipeline._motion import site_motion_series
+    from ..site import load_site
+    from ..stabilise import plot_motion_series, write_motion_table
+    from ..store import open_site_store
+    from . import CommandResult
+
+    site = load_site(args.reference, check_files=False)
+    cam = site.camera(args.site_camera).id if args.site_camera else site.cameras[0].id
+    with open_site_store(site, create=False) as store:
+        records, warnings = site_motion_series(site, store, cam)
+    out = Path(args.out)
+    write_motion_table(out, records, extra={"drift_warnings": warnings, "camera": cam})
+    if args.plot:
+        plot_motion_series(args.plot, records, title=f"{site.name} — {cam}")
+    ok = [r for r in records if r.motion]
+    summary = {"camera": cam, "photos": len(records), "stabilised": len(ok),
+               "drift_warnings": warnings, "out": str(out)}
+    if args.plot:
+        summary["plot"] = str(args.plot)
+    text = (f"{cam}: camera motion of {len(ok)} of {len(records)} selected photos relative to "
+            f"the record's first → {out}; {len(warnings)} drift warning(s)")
+    for w in warnings:
+        text += f"\n  warning: {w}"
+    return CommandResult(summary=summary, text=text)
+
+
 def run(args):
     import sys
+
+    if not args.later:
+        if _is_site(args.reference):
+            return run_site_form(args)
+        raise InputError("give later photos (files or folders) after REF, or a site folder "
+                         "alone for the motion of its record")
+    if not args.stable_mask:
+        raise InputError("--stable-mask is needed to measure the motion of photos")
 
     from ..dic import DicParams
     from ..stabilise import DriftLimits, plot_motion_series, stabilise_series, write_motion_table

@@ -347,13 +347,15 @@ def pair_motions(store, camera: str) -> list:
     """The camera motion of a camera's done pairs: dicts ``ref_image, later_image,
     later_time_utc, model, params`` (params parsed from JSON)."""
     rows = store.query(
-        "SELECT p.ref_image, p.later_image, p.later_time_utc, m.model, m.params, m.shift_px "
+        "SELECT p.ref_image, p.later_image, p.later_time_utc, m.model, m.params, m.shift_px, "
+        "m.n_used, m.n_rejected, m.residual_rms_px, m.recalibrate, m.warnings "
         "FROM camera_motion m JOIN pairs p ON p.id = m.pair_id WHERE p.camera = ? AND "
         "p.status != 'failed' ORDER BY p.later_time_utc", (camera,))
     out = []
     for r in rows:
         d = dict(r)
         d["params"] = _json.loads(d["params"]) if d["params"] else {}
+        d["warnings"] = _json.loads(d["warnings"]) if d["warnings"] else []
         out.append(d)
     return out
 

@@ -278,3 +278,22 @@ def test_roi_levels_call_the_users_hook_once_per_change(site_copy, capsys, monke
     toml.write_text(toml.read_text().replace("attention = 0.01", "attention = -1"))
     (site_copy / "incoming" / "cam1" / "x").write_text("")    # something new to do
     assert main(["run", str(site_copy), "--quiet", "--workers", "1"]) in (0, 2)
+
+
+def test_stabilise_site_reports_the_motion_of_the_record(site_copy, capsys, tmp_path):
+    """``diphorm stabilise SITE``: one row per selected photo after the first, from the
+    store; without a run it says what to do."""
+    assert main(["stabilise", str(site_copy), "--out", str(tmp_path / "m.csv")]) == 2
+    assert "diphorm run" in capsys.readouterr().err
+    _run_cli(site_copy, "--pairing", "network", "--k", "2", "--no-products")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert main(["stabilise", str(site_copy), "--out", str(tmp_path / "m.csv"), "--plot",
+                 str(tmp_path / "m.png"), "--json"]) == 0
+    m = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "m.csv")))
+    assert m["photos"] == len(rows) == s["days"] - 1
+    ok = [r for r in rows if not r["error"]]
+    assert ok and all(r["model"] == "rotation" and r["rx_deg"] != "" for r in ok)
+    assert (tmp_path / "m.png").stat().st_size > 10_000
