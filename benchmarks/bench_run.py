@@ -71,8 +71,8 @@ def main(argv=None) -> int:
     cache = src / "cache"
     for n in steps:
         work = _copy(src, src.parent / f"{src.name}_run{n}")
-        if cache.is_dir() and not (work / "cache").is_dir():
-            shutil.copytree(cache, work / "cache")
+        if cache.is_dir():
+            shutil.copytree(cache, work / "cache", dirs_exist_ok=True)
         to = (start + dt.timedelta(days=n - 1)).isoformat()
         wall, s = _timed([*DIPHORM, "run", str(work), "--to", to, "--json", "--quiet",
                           "--workers", str(args.workers), "--pairing", args.pairing])
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     last = steps[-1]
     work = _copy(src, src.parent / f"{src.name}_daily")
     if cache.is_dir():
-        shutil.copytree(cache, work / "cache")
+        shutil.copytree(cache, work / "cache", dirs_exist_ok=True)
     to_prev = (start + dt.timedelta(days=last - 2)).isoformat()
     _timed([*DIPHORM, "run", str(work), "--to", to_prev, "--json", "--quiet",
             "--workers", str(args.workers), "--pairing", args.pairing])
