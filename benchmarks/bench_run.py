@@ -37,8 +37,11 @@ def _copy(src: Path, dst: Path) -> Path:
 
 def _timed(cmd) -> tuple[float, dict]:
     t0 = time.perf_counter()
+    c0 = os.times()
     out = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    c1 = os.times()
+    _timed.cpu = (c1.children_user - c0.children_user) + (c1.children_system - c0.children_system)
     if out.returncode != 0:
         sys.stderr.write(out.stderr)
         raise SystemExit(f"bench_run: {' '.join(cmd[2:5])} failed")
@@ -79,14 +82,16 @@ def main(argv=None) -> int:
         if not cache.is_dir() and (work / "cache").is_dir():
             shutil.copytree(work / "cache", cache)
         rows.append({"days": n, "selected_days": s["days"], "pairs": s["pairs"],
-                     "wall_s": round(wall, 2), "run_s": s["seconds"]})
+                     "wall_s": round(wall, 2), "cpu_s": round(_timed.cpu, 2),
+                     "run_s": s["seconds"]})
         print(f"  --to day {n:>4}: {s['days']:>4} days, {s['pairs']:>5} pairs, "
-              f"{wall:7.1f} s", flush=True)
+              f"{wall:7.1f} s wall, {_timed.cpu:7.1f} CPU-s", flush=True)
     # linear fit of wall time on days
     import numpy as np
 
     d = np.array([r["days"] for r in rows], float)
-    w = np.array([r["wall_s"] for r in rows], float)
+    # CPU time: the wall time of a shared machine says more about the others' load
+    w = np.array([r["cpu_s"] for r in rows], float)
     slope, icpt = np.polyfit(d, w, 1) if len(rows) >= 2 else (float("nan"), float("nan"))
     resid = w - (slope * d + icpt)
     # daily increment: everything up to the last day, then the last day
@@ -100,18 +105,19 @@ def main(argv=None) -> int:
     to_last = (start + dt.timedelta(days=last - 1)).isoformat()
     daily_wall, ds = _timed([*DIPHORM, "run", str(work), "--to", to_last, "--json", "--quiet",
                              "--workers", str(args.workers), "--pairing", args.pairing])
-    result = {"steps": rows, "slope_s_per_day": round(float(slope), 3),
+    result = {"steps": rows, "slope_cpu_s_per_day": round(float(slope), 3),
               "intercept_s": round(float(icpt), 2),
               "max_residual_s": round(float(np.abs(resid).max()), 2),
               "daily_increment": {"wall_s": round(daily_wall, 2), "pairs": ds["pairs"]},
               "pairing": args.pairing, "workers": args.workers,
               "image": "480 x 320 (tiny preset)", "load_avg_1min": os.getloadavg()[0]}
     print("\nreprocessing (whole `diphorm run` process, fresh store):")
-    print("  days  selected  pairs   wall s")
+    print("  days  selected  pairs   wall s    CPU s")
     for r in rows:
-        print(f"  {r['days']:>4}  {r['selected_days']:>8}  {r['pairs']:>5}  {r['wall_s']:>7.1f}")
-    print(f"  linear fit: {slope:.3f} s/day + {icpt:.1f} s (largest residual "
-          f"{np.abs(resid).max():.1f} s)")
+        print(f"  {r['days']:>4}  {r['selected_days']:>8}  {r['pairs']:>5}  {r['wall_s']:>7.1f}"
+              f"  {r['cpu_s']:>7.1f}")
+    print(f"  linear fit of the CPU time: {slope:.3f} CPU-s/day + {icpt:.1f} s (largest "
+          f"residual {np.abs(resid).max():.1f} s)")
     print(f"daily increment (one new day after {last - 1}): {daily_wall:.1f} s, "
           f"{ds['pairs']} pairs")
     out = HERE / "results"
