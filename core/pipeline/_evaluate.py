@@ -154,11 +154,12 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
         gdf = gpd.read_file(site.rois["file"], layer=layer) if layer else \
             gpd.read_file(site.rois["file"])
         idf = site.rois.get("id_field", "id")
-        pts = [Point(a, b) for a, b in xyz[:, :2]]
+        finite = np.isfinite(xyz[:, :2]).all(axis=1)
+        # shapely 1.8 makes Point(nan, nan) an empty point whose .x raises: test finite ones
+        pts = [Point(a, b) if f else None for (a, b), f in zip(xyz[:, :2], finite)]
         for _, row in gdf.iterrows():
             rid = str(row[idf])
-            inside = np.array([row.geometry.contains(p) if np.isfinite(p.x) else False
-                               for p in pts])
+            inside = np.array([p is not None and row.geometry.contains(p) for p in pts])
             sel = np.flatnonzero(inside & ~anchor & (nodes["control"] == 0)
                                  & good.any(axis=0))
             rec_nodes = sel.size
