@@ -26,6 +26,16 @@ def _day(text: str) -> dt.date:
         raise ConfigError(f"not a date: {text!r} (use YYYY-MM-DD)") from None
 
 
+def _site_and_period(p, what: str) -> None:
+    """SITE, --from, --to, --camera: the arguments of run and export."""
+    p.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
+    p.add_argument("--from", dest="date_from", metavar="DATE", type=_day,
+                   help=f"first local day {what} (YYYY-MM-DD)")
+    p.add_argument("--to", dest="date_to", metavar="DATE", type=_day,
+                   help=f"last local day {what} (YYYY-MM-DD)")
+    p.add_argument("--camera", metavar="ID", help="only this camera")
+
+
 def register(subparsers, common) -> None:
     from ..timeseries import PAIRINGS
 
@@ -42,12 +52,7 @@ def register(subparsers, common) -> None:
             "the next one. Days without a usable photo, failed pairs and warnings are listed "
             "in the summary and in SITE/logs/run.log. Example: diphorm run site/ --json"),
     )
-    p.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
-    p.add_argument("--from", dest="date_from", metavar="DATE", type=_day,
-                   help="first local day to process (YYYY-MM-DD)")
-    p.add_argument("--to", dest="date_to", metavar="DATE", type=_day,
-                   help="last local day to process (YYYY-MM-DD)")
-    p.add_argument("--camera", metavar="ID", help="only this camera")
+    _site_and_period(p, "to process")
     p.add_argument("--pairing", choices=PAIRINGS,
                    help="pairs of the series: consecutive photos (the paper), each against "
                         "the epoch's reference photo, or a redundant network of each photo "
@@ -208,14 +213,9 @@ def register_export(subparsers, common) -> None:
             "PDF). Example: diphorm export site/ --from 2023-10-10 --to 2023-10-31 "
             "--what raster,arrows,report"),
     )
-    x.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
-    x.add_argument("--from", dest="date_from", metavar="DATE", type=_day,
-                   help="first local day of the period (YYYY-MM-DD)")
-    x.add_argument("--to", dest="date_to", metavar="DATE", type=_day,
-                   help="last local day of the period (YYYY-MM-DD)")
+    _site_and_period(x, "of the period")
     x.add_argument("--what", default=",".join(EXPORTS),
                    help=f"comma-separated products (default all: {','.join(EXPORTS)})")
-    x.add_argument("--camera", metavar="ID", help="only this camera")
     x.add_argument("--out", metavar="DIR", help="folder (default SITE/products)")
     x.set_defaults(run=export_command)
 
