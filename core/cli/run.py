@@ -117,7 +117,8 @@ def run_command(args):
     # missing files (a surface, a mask) must not stop the other days and cameras: the run
     # reports each one where it is needed
     site = load_site(args.site, check_files=False)
-    quiet = args.quiet or args.json
+    # progress goes to stderr, so it is shown with --json too (only --quiet silences it)
+    quiet = args.quiet
     bar = Progress("run", quiet=quiet)
     interactive = not quiet and sys.stderr.isatty()
 
