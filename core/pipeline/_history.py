@@ -130,9 +130,9 @@ class History:
 # ------------------------------------------------------------------------------ node search
 @dataclass
 class NodeIndex:
-    """Positions of the nodes that have at least one usable series value: ``camera`` (str
-    array), ``node_id``, ``x, y, z`` (site CRS, m; a node's position on its first surface
-    epoch), and ``spacing_m``, the median distance of a node to its nearest neighbour."""
+    """Positions of the nodes of the cameras that have a series: ``camera`` (str array),
+    ``node_id``, ``x, y, z`` (site CRS, m; a node on the surface epoch of its camera's first
+    date), and ``spacing_m``, the median distance of a node to its nearest neighbour."""
 
     camera: np.ndarray
     node_id: np.ndarray
@@ -145,42 +145,55 @@ class NodeIndex:
         return int(self.node_id.size)
 
 
-def _spacing(x: np.ndarray, y: np.ndarray, sample: int = 200) -> float:
+def _spacing(x: np.ndarray, y: np.ndarray, sample: int = 500) -> float:
     if x.size < 2:
         return float("nan")
+    from scipy.spatial import cKDTree
+
+    xy = np.column_stack([x, y])
     idx = np.linspace(0, x.size - 1, min(sample, x.size)).astype(int)
-    d2 = (x[idx, None] - x[None, :]) ** 2 + (y[idx, None] - y[None, :]) ** 2
-    d2[np.arange(idx.size), idx] = np.inf
-    return float(np.median(np.sqrt(d2.min(axis=1))))
+    d, _ = cKDTree(xy).query(xy[idx], k=2)
+    return float(np.median(d[:, 1]))
 
 
 def node_index(store) -> NodeIndex:
-    """The nodes a click can pick (see :class:`NodeIndex`)."""
+    """The nodes a click can pick (see :class:`NodeIndex`); nodes without a position (no depth)
+    are left out."""
+    from ..store._monitoring import cameras_with_series, first_epoch
+
+    cam, rows = [], []
+    for c in cameras_with_series(store):
+        ep = first_epoch(store, c)
+        if ep is None:  # every date of the camera restarts: its first row's epoch
+            r = store.query("SELECT epoch FROM series WHERE camera = ? ORDER BY time_utc "
+                            "LIMIT 1", (c,))
+            ep = r[0][0] if r else None
+        got = store.query("SELECT node_id, x, y, z FROM nodes WHERE camera = ? AND epoch = ? "
+                          "AND x IS NOT NULL AND y IS NOT NULL ORDER BY node_id", (c, ep))
+        cam += [c] * len(got)
+        rows += [(r[0], r[1], r[2], _nan(r[3])) for r in got]
+    a = np.array(rows, dtype=np.float64).reshape(-1, 4)
+    return NodeIndex(np.array(cam, dtype=str), a[:, 0].astype(np.int64), a[:, 1], a[:, 2],
+                     a[:, 3], _spacing(a[:, 1], a[:, 2]))
+
+
+def _usable(store, camera: str, node_id: int) -> bool:
     marks = ",".join("?" * len(USABLE_STATUSES))
-    rows = store.query(
-        "SELECT n.camera, n.node_id, n.x, n.y, n.z, n.epoch FROM nodes n JOIN "
-        f"(SELECT camera, node_id, min(time_utc) AS t0 FROM series WHERE status IN ({marks}) "
-        "GROUP BY camera, node_id) s ON s.camera = n.camera AND s.node_id = n.node_id "
-        "JOIN series f ON f.camera = n.camera AND f.node_id = n.node_id AND f.time_utc = s.t0 "
-        "AND f.epoch = n.epoch WHERE n.x IS NOT NULL AND n.y IS NOT NULL "
-        "ORDER BY n.camera, n.node_id", tuple(USABLE_STATUSES))
-    cam = np.array([r[0] for r in rows], dtype=str)
-    nid = np.array([r[1] for r in rows], dtype=np.int64)
-    xyz = np.array([[r[2], r[3], np.nan if r[4] is None else r[4]] for r in rows],
-                   dtype=np.float64).reshape(-1, 3)
-    return NodeIndex(cam, nid, xyz[:, 0], xyz[:, 1], xyz[:, 2], _spacing(xyz[:, 0], xyz[:, 1]))
+    return bool(store.query(f"SELECT 1 FROM series WHERE camera = ? AND node_id = ? AND status "
+                            f"IN ({marks}) LIMIT 1", (camera, int(node_id), *USABLE_STATUSES)))
 
 
-def nearest_node(index: NodeIndex, x: float, y: float, tolerance_m: float):
-    """``(camera, node_id, distance_m)`` of the node nearest ``(x, y)`` (horizontal distance),
-    or None when none is within ``tolerance_m``."""
+def nearest_node(store, index: NodeIndex, x: float, y: float, tolerance_m: float):
+    """``(camera, node_id, distance_m)`` of the node nearest ``(x, y)`` (horizontal distance)
+    that has at least one usable value (status ok or interpolated), or None when none is
+    within ``tolerance_m``."""
     if len(index) == 0:
         return None
     d = np.hypot(index.x - x, index.y - y)
-    k = int(np.argmin(d))
-    if not d[k] <= tolerance_m:
-        return None
-    return str(index.camera[k]), int(index.node_id[k]), float(d[k])
+    for k in np.flatnonzero(d <= tolerance_m)[np.argsort(d[d <= tolerance_m], kind="stable")]:
+        if _usable(store, str(index.camera[k]), int(index.node_id[k])):
+            return str(index.camera[k]), int(index.node_id[k]), float(d[k])
+    return None
 
 
 # ------------------------------------------------------------------------------- the series
@@ -200,17 +213,13 @@ def _nan(v) -> float:
     return np.nan if v is None else float(v)
 
 
-def _position(store, camera: str, node_ids) -> tuple:
-    rows = [r for nid in node_ids for r in store.query(
+def _position(store, camera: str, node_id: int) -> tuple:
+    """A node's ``(x, y, z)`` on the surface epoch of its first series date."""
+    r = store.query(
         "SELECT n.x, n.y, n.z FROM nodes n JOIN series s ON s.camera = n.camera AND "
         "s.node_id = n.node_id AND s.epoch = n.epoch WHERE n.camera = ? AND n.node_id = ? "
-        "ORDER BY s.time_utc LIMIT 1", (camera, int(nid)))]
-    a = np.array([[_nan(v) for v in r] for r in rows], dtype=float).reshape(-1, 3)
-    if not np.isfinite(a[:, :2]).any():
-        return (np.nan, np.nan, np.nan)
-    with np.errstate(all="ignore"):
-        return tuple(float(np.nanmean(a[:, i])) if np.isfinite(a[:, i]).any() else np.nan
-                     for i in range(3))
+        "ORDER BY s.time_utc LIMIT 1", (camera, int(node_id)))
+    return tuple(_nan(v) for v in r[0]) if r else (np.nan, np.nan, np.nan)
 
 
 def node_history(store, camera: str, node_id: int) -> History:
@@ -228,7 +237,7 @@ def node_history(store, camera: str, node_id: int) -> History:
     usable = np.array([s in USABLE_STATUSES for s in status])
     vals = np.array([[_nan(v) for v in r[2:7]] for r in rows], dtype=float)
     vals[~usable] = np.nan
-    x, y, z = _position(store, camera, [node_id])
+    x, y, z = _position(store, camera, node_id)
     return History(
         label=f"{camera} node {node_id}", camera=camera,
         node_ids=np.array([node_id], np.int64), x=x, y=y, z=z,
@@ -272,7 +281,7 @@ def roi_history(store, polygon, name: str = "ROI", camera: str | None = None) ->
              "z": index.z[keep]}
     inside = nodes_in_rois(nodes, [(name, geom)], space="map")["node_id"].to_numpy(int)
     if inside.size == 0:
-        raise ValueError(f"{name}: no node with a displacement series inside the polygon")
+        raise ValueError(f"{name}: no node with a position inside the polygon")
     cams, counts = np.unique(index.camera[keep][inside], return_counts=True)
     cam = str(cams[int(np.argmax(counts))])
     ids = index.node_id[keep][inside][index.camera[keep][inside] == cam]
@@ -285,6 +294,7 @@ def roi_history(store, polygon, name: str = "ROI", camera: str | None = None) ->
     n_sig = np.zeros(T, np.int64)
     n_meas = np.zeros(T, np.int64)
     restart = np.zeros(T, bool)
+    used = set()
     for r in rows:
         i = ti[r[1]]
         restart[i] |= bool(r[8])
@@ -293,6 +303,7 @@ def roi_history(store, polygon, name: str = "ROI", camera: str | None = None) ->
             continue
         acc[i, :3] += v
         n[i] += 1
+        used.add(int(r[0]))
         n_meas[i] += not bool(r[7])
         s = _nan(r[6])
         if np.isfinite(s):
@@ -301,10 +312,16 @@ def roi_history(store, polygon, name: str = "ROI", camera: str | None = None) ->
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = acc[:, :3] / n[:, None]
         sigma = np.where(n_sig > 0, acc[:, 3] / np.maximum(n_sig, 1), np.nan)
+    if not used:
+        raise ValueError(f"{name}: no node inside the polygon has a usable value (all masked)")
+    ids = np.array(sorted(used), np.int64)
     interpolated = (n > 0) & (n_meas == 0)
     status = ["none" if k == 0 else "interpolated" if f else "ok"
               for k, f in zip(n, interpolated)]
-    x, y, z = _position(store, cam, ids)
+    sel = (index.camera == cam) & np.isin(index.node_id, ids)
+    x, y = float(index.x[sel].mean()), float(index.y[sel].mean())
+    zs = index.z[sel][np.isfinite(index.z[sel])]
+    z = float(zs.mean()) if zs.size else float("nan")
     return History(
         label=f"{name}: mean of {ids.size} nodes ({cam})", camera=cam, node_ids=ids,
         x=x, y=y, z=z, time_utc=times, de_mm=mean[:, 0], dn_mm=mean[:, 1], dz_mm=mean[:, 2],

@@ -25,6 +25,7 @@ TIMES = [f"2024-01-0{d}T12:00:00Z" for d in range(1, 6)]
 INTERPOLATED_DAY = 2        # index into TIMES
 MASKED_NODE = 8             # masked on every date: no usable value, not clickable
 MASKED_DAY_OF_NODE4 = 3     # node 4 is masked on this date only
+RESTART_DAY = 4             # every node restarts (a new surface) on this date
 TARGET_OFFSET = (1.0, 0.0)  # the RTS target, m from node 4
 
 
@@ -66,7 +67,7 @@ def make_history_site(root: Path, with_targets: bool = True) -> Path:
                 if st == "masked":
                     de = dn = dz = mag = None
                 rows.append(("cam1", k, "e0", t, t[:10], de, dn, dz, mag, s, None,
-                             int(i == INTERPOLATED_DAY), int(i == 0), st, "daily"))
+                             int(i == INTERPOLATED_DAY), int(i == RESTART_DAY), st, "daily"))
         write_series(store, "cam1", "daily", rows)
     toml = ['crs = "EPSG:32633"', 'timezone = "UTC"', "[[cameras]]", 'id = "cam1"',
             'file = "cam1.json"']
@@ -101,23 +102,25 @@ def store(site):
         yield s
 
 
-def test_node_index_leaves_out_nodes_without_a_usable_value(store):
+def test_node_index_has_the_positions_and_spacing(store):
     index = hist.node_index(store)
-    assert sorted(index.node_id.tolist()) == [k for k in range(9) if k != MASKED_NODE]
+    assert index.node_id.tolist() == list(range(9))
     assert set(index.camera.tolist()) == {"cam1"}
+    assert index.x.tolist() == [node_xy(k)[0] for k in range(9)]
+    assert index.y.tolist() == [node_xy(k)[1] for k in range(9)]
     assert index.spacing_m == pytest.approx(SPACING, abs=1e-9)
 
 
 def test_nearest_node_within_tolerance(store):
     index = hist.node_index(store)
     x, y = node_xy(4)
-    assert hist.nearest_node(index, x + 0.3, y - 0.4, tolerance_m=1.0) == \
+    assert hist.nearest_node(store, index, x + 0.3, y - 0.4, tolerance_m=1.0) == \
         ("cam1", 4, pytest.approx(0.5, abs=1e-9))
-    assert hist.nearest_node(index, x + 50, y, tolerance_m=3.0) is None
+    assert hist.nearest_node(store, index, x + 50, y, tolerance_m=3.0) is None
     # the masked node is never picked: the click beside it goes to its neighbour within 2 m
     mx, my = node_xy(MASKED_NODE)
-    assert hist.nearest_node(index, mx, my, tolerance_m=1.0) is None
-    assert hist.nearest_node(index, mx, my, tolerance_m=2.5)[1] in (5, 7)
+    assert hist.nearest_node(store, index, mx, my, tolerance_m=1.0) is None
+    assert hist.nearest_node(store, index, mx, my, tolerance_m=2.5)[1] in (5, 7)
 
 
 def test_node_history_has_the_stored_values(store):
@@ -134,7 +137,7 @@ def test_node_history_has_the_stored_values(store):
         assert h.mag_mm[i] == pytest.approx(math.sqrt(de ** 2 + dn ** 2 + dz ** 2), abs=1e-9)
         assert h.sigma_mm[i] == pytest.approx(s, abs=1e-9)
     assert h.interpolated.tolist() == [i == INTERPOLATED_DAY for i in range(5)]
-    assert h.restart.tolist() == [True, False, False, False, False]
+    assert h.restart.tolist() == [i == RESTART_DAY for i in range(5)]
     with pytest.raises(ValueError, match="no series for node 99"):
         hist.node_history(store, "cam1", 99)
 
@@ -158,8 +161,11 @@ def test_roi_history_is_the_mean_of_its_nodes(store):
     assert h.interpolated.tolist() == [i == INTERPOLATED_DAY for i in range(5)]
     assert (h.x, h.y) == pytest.approx((X0 + 1.0, Y0 + 1.0), abs=1e-9)
     far = box(X0 + 100, Y0 + 100, X0 + 110, Y0 + 110)
-    with pytest.raises(ValueError, match="no node"):
+    with pytest.raises(ValueError, match="no node with a position"):
         hist.roi_history(store, far, name="far")
+    mx, my = node_xy(MASKED_NODE)
+    with pytest.raises(ValueError, match="all masked"):
+        hist.roi_history(store, box(mx - 0.5, my - 0.5, mx + 0.5, my + 0.5), name="m")
 
 
 def test_target_history_is_re_referenced_to_the_first_date(site, store):
