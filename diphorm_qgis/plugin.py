@@ -40,6 +40,9 @@ class DiphormPlugin:
         self.provider = None
         self.menu = None
         self.message = None
+        self.history_action = None
+        self.history_dock = None
+        self.history_tool = None
         self.profile_dir = QgsApplication.qgisSettingsDirPath()
         dependencies.activate(self.profile_dir)
 
@@ -64,6 +67,7 @@ class DiphormPlugin:
         self.report_missing()
 
     def unload(self):
+        self._unload_history()
         if self.menu is not None and self.iface is not None:
             self.iface.mainWindow().menuBar().removeAction(self.menu.menuAction())
             self.menu.deleteLater()
@@ -81,6 +85,7 @@ class DiphormPlugin:
             ("Open the sample project", self.open_sample_project),
             ("Run a site…", self.run_site),
             ("Open the report folder…", self.open_report_folder),
+            ("Displacement history: click a node or a ROI", self.show_history_tool),
             (None, None),
             ("Install the missing Python packages…", self.install_missing),
             ("Help: user guide", self.open_help),
@@ -92,9 +97,51 @@ class DiphormPlugin:
             action = menu.addAction(QIcon(str(PLUGIN_DIR / "icon.png")), self.tr(title))
             action.setObjectName("diphorm_" + slot.__name__)
             action.triggered.connect(slot)
+            if slot == self.show_history_tool:
+                self._history_action(action)
         bar = self.iface.mainWindow().menuBar()
         bar.insertMenu(self.iface.firstRightStandardMenu().menuAction(), menu)
         return menu
+
+    # -- click → history (diphorm_qgis/history.py) -----------------------------------------
+
+    def _history_action(self, action) -> None:
+        action.setIcon(QIcon(str(PLUGIN_DIR / "diphorm_qgis" / "icons" / "history.svg")))
+        action.setCheckable(True)
+        action.setToolTip(self.tr("DIPHORM: click a node (nodes layer selected) or a ROI "
+                                  "(polygon layer selected) to plot its displacement history"))
+        self.history_action = action
+        self.iface.addToolBarIcon(action)
+
+    def show_history_tool(self) -> bool:
+        """The history dock and its map tool, made the canvas's current tool."""
+        from .history import HistoryDock, HistoryMapTool
+
+        if self.history_dock is None:
+            self.history_dock = HistoryDock(self.iface.mainWindow())
+            self.iface.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, self.history_dock)
+        if self.history_tool is None:
+            self.history_tool = HistoryMapTool(self.iface.mapCanvas(), self.history_dock,
+                                               self.iface)
+            if self.history_action is not None:
+                self.history_tool.setAction(self.history_action)
+        self.iface.mapCanvas().setMapTool(self.history_tool)
+        self.history_dock.show()
+        return True
+
+    def _unload_history(self) -> None:
+        if self.iface is None:
+            return
+        if self.history_tool is not None:
+            self.iface.mapCanvas().unsetMapTool(self.history_tool)
+            self.history_tool = None
+        if self.history_dock is not None:
+            self.iface.removeDockWidget(self.history_dock)
+            self.history_dock.deleteLater()
+            self.history_dock = None
+        if self.history_action is not None:
+            self.iface.removeToolBarIcon(self.history_action)
+            self.history_action = None
 
     def _say(self, text: str, level=MESSAGE_INFO, duration: int = 8) -> None:
         self.iface.messageBar().pushMessage("DIPHORM", text, level=level, duration=duration)

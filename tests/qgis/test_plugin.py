@@ -67,6 +67,7 @@ def test_plugin_registers_provider_in_four_groups_and_unloads(fresh_registry):
     menu = plugin.menu
     titles = [a.text() for a in menu.actions() if not a.isSeparator()]
     assert titles == ["Open the sample project", "Run a site…", "Open the report folder…",
+                      "Displacement history: click a node or a ROI",
                       "Install the missing Python packages…", "Help: user guide"]
     plugin.unload()
     assert fresh_registry.providerById("diphorm") is None and plugin.menu is None

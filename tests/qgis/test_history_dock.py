@@ -1,0 +1,212 @@
+"""Click → history: the map tool finds the clicked node or ROI, the dock plots its series.
+
+The site is the small store of tests/pipeline/test_history.py (known values, 3 × 3 nodes 2 m
+apart, one RTS target 1 m east of node 4); a click is a ``QgsMapMouseEvent`` released at the
+node's pixel on the canvas. Values are compared to 1e-9 mm (the stored floats themselves).
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import math
+from pathlib import Path
+from unittest import mock
+
+import numpy as np
+import pytest
+from qgis.core import (
+    QgsCoordinateReferenceSystem,
+    QgsFeature,
+    QgsGeometry,
+    QgsPointXY,
+    QgsProject,
+    QgsRectangle,
+    QgsVectorLayer,
+)
+from qgis.gui import QgsMapMouseEvent
+from qgis.PyQt.QtCore import QEvent, QPoint, Qt
+
+ROOT = Path(__file__).resolve().parents[2]
+OUT = Path("/tmp/diphorm_history_dock")
+
+
+def _site_module():
+    spec = importlib.util.spec_from_file_location(
+        "diphorm_history_site", ROOT / "tests" / "pipeline" / "test_history.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+S = _site_module()
+
+
+@pytest.fixture
+def scene(qgis_app, qgis_canvas, tmp_path):
+    """A project with the store's nodes layer on a canvas in the site CRS; yields
+    ``(canvas, nodes_layer, site)`` and removes every layer afterwards."""
+    site = S.make_history_site(tmp_path / "site")
+    project = QgsProject.instance()
+    layer = QgsVectorLayer(f"{site / 'diphorm.gpkg'}|layername=nodes", "nodes", "ogr")
+    assert layer.isValid()
+    project.addMapLayer(layer)
+    qgis_canvas.setDestinationCrs(QgsCoordinateReferenceSystem(S.CRS))
+    qgis_canvas.setLayers([layer])
+    qgis_canvas.setExtent(QgsRectangle(S.X0 - 10, S.Y0 - 10, S.X0 + 14, S.Y0 + 14))
+    qgis_canvas.setCurrentLayer(layer)
+    yield qgis_canvas, layer, site
+    qgis_canvas.setLayers([])
+    qgis_canvas.setCurrentLayer(None)
+    project.removeAllMapLayers()
+
+
+@pytest.fixture
+def tool(scene):
+    from diphorm.diphorm_qgis.history import HistoryDock, HistoryMapTool
+
+    canvas = scene[0]
+    dock = HistoryDock()
+    t = HistoryMapTool(canvas, dock)
+    yield t
+    dock.deleteLater()
+
+
+def _click(tool, x: float, y: float):
+    """Release the left button at map point (x, y); the history the tool returned."""
+    canvas = tool.canvas()
+    px = canvas.getCoordinateTransform().transform(QgsPointXY(x, y))
+    event = QgsMapMouseEvent(canvas, QEvent.Type.MouseButtonRelease,
+                             QPoint(round(px.x()), round(px.y())), Qt.MouseButton.LeftButton)
+    got = []
+    original = tool.point_clicked
+    with mock.patch.object(tool, "point_clicked", side_effect=lambda p: got.append(
+            original(p)) or got[-1]):
+        tool.canvasReleaseEvent(event)
+    assert len(got) == 1
+    return got[0]
+
+
+def test_a_click_on_a_node_shows_its_series_and_the_target(tool):
+    x, y = S.node_xy(4)
+    h = _click(tool, x + 0.2, y - 0.1)  # 0.22 m off: nearer node 4 than any other
+    assert h is not None and h.label == "cam1 node 4"
+    assert h.time_utc == S.TIMES
+    for i in range(len(S.TIMES)):
+        if i == S.MASKED_DAY_OF_NODE4:
+            assert math.isnan(h.de_mm[i])
+            continue
+        de, dn, dz, s = S.node_value(4, i)
+        assert (h.de_mm[i], h.dn_mm[i], h.dz_mm[i], h.sigma_mm[i]) == \
+            pytest.approx((de, dn, dz, s), abs=1e-9)
+    assert h.target is not None and h.target.target_id == "T1"
+    assert h.target.de_mm == pytest.approx([1, 3, 5, 7], abs=1e-6)
+
+    dock = tool.dock
+    assert dock.history is h
+    ax = dock.axes
+    # the four curves, with the stored values (NaN on the masked day)
+    for key, label in (("de_mm", "dE"), ("dn_mm", "dN"), ("dz_mm", "dZ"), ("mag_mm", "|d|")):
+        line = dock.lines[key]
+        assert line.get_label() == label and line in ax.lines
+        np.testing.assert_array_equal(np.asarray(line.get_ydata(), float), getattr(h, key))
+    # the 1σ band: |d| ± σ on the usable dates (in two pieces: the masked day is a gap)
+    verts = np.concatenate([p.vertices[:, 1] for p in dock.band.get_paths()])
+    assert len(dock.band.get_paths()) == 2
+    ok = np.isfinite(h.mag_mm)
+    assert verts.max() == pytest.approx(float(np.max((h.mag_mm + h.sigma_mm)[ok])), abs=1e-9)
+    assert verts.min() == pytest.approx(float(np.min((h.mag_mm - h.sigma_mm)[ok])), abs=1e-9)
+    # interpolated days: hollow markers at the interpolated date; the RTS curves dashed
+    hollow = [ln for ln in ax.lines if ln.get_markerfacecolor() == "white"]
+    assert len(hollow) == 4 and all(len(ln.get_xdata()) == 1 for ln in hollow)
+    assert set(dock.rts_lines) == {"de_mm", "dn_mm", "dz_mm", "mag_mm"}
+    assert all(ln.get_linestyle() == "--" for ln in dock.rts_lines.values())
+    assert "T1" in ax.get_title()
+
+    OUT.mkdir(exist_ok=True)
+    png = dock.export_png(OUT / "history_node4.png")
+    assert png.stat().st_size > 10_000
+    # the dock itself, as the user sees it
+    dock.resize(720, 560)
+    dock.show()
+    dock.widget().grab().save(str(OUT / "history_dock_node4.png"))
+    assert (OUT / "history_dock_node4.png").stat().st_size > 10_000
+    dock.hide()
+    rows = list(csv.DictReader(dock.export_csv(OUT / "history_node4.csv").read_text()
+                               .splitlines()[1:]))
+    node_rows = [r for r in rows if r["status"]]
+    assert [r["time_utc"] for r in node_rows] == S.TIMES
+    assert [float(r["de_mm"]) for r in node_rows if r["de_mm"]] == \
+        pytest.approx([S.node_value(4, i)[0] for i in range(5) if i != S.MASKED_DAY_OF_NODE4],
+                      abs=1e-3)  # written with 3 decimals
+    assert len([r for r in rows if r["rts_target"] == "T1"]) == 4
+
+
+def test_a_click_between_nodes_takes_the_nearest(tool):
+    x, y = S.node_xy(0)
+    h = _click(tool, x + 0.7, y + 0.2)  # 0.73 m from node 0, 1.3 m from node 1
+    assert h.label == "cam1 node 0"
+    assert h.target is not None  # T1 is √13 = 3.6 m from node 0, within 5 m
+
+
+def test_a_click_far_from_every_node_says_so(tool):
+    assert _click(tool, S.X0 - 9, S.Y0 - 9) is None
+    text, _ = tool.last_message
+    assert text.startswith("No node with a displacement series within")
+    assert tool.dock.history is None
+
+
+def test_another_active_layer_says_what_to_select(tool, scene):
+    canvas = scene[0]
+    other = QgsVectorLayer("Point?crs=EPSG:32633", "points", "memory")
+    QgsProject.instance().addMapLayer(other)
+    canvas.setCurrentLayer(other)
+    assert tool.point_clicked(QgsPointXY(S.X0, S.Y0)) is None
+    assert "'nodes' layer of a site's diphorm.gpkg" in tool.last_message[0]
+
+
+def test_a_click_in_a_roi_gives_the_mean_of_its_nodes(tool, scene):
+    canvas = scene[0]
+    rois = QgsVectorLayer("Polygon?crs=EPSG:32633&field=roi:string", "rois", "memory")
+    f = QgsFeature(rois.fields())
+    f["roi"] = "A"
+    f.setGeometry(QgsGeometry.fromRect(QgsRectangle(S.X0 - 1, S.Y0 - 1, S.X0 + 3, S.Y0 + 3)))
+    rois.dataProvider().addFeatures([f])
+    QgsProject.instance().addMapLayer(rois)
+    canvas.setCurrentLayer(rois)
+    h = _click(tool, S.X0 + 0.5, S.Y0 + 0.5)
+    assert h.label == "A: mean of 4 nodes (cam1)"
+    for i in range(len(S.TIMES)):
+        members = [k for k in (0, 1, 3, 4) if S.node_status(k, i) != "masked"]
+        mean = np.mean([S.node_value(k, i)[:3] for k in members], axis=0)
+        assert (h.de_mm[i], h.dn_mm[i], h.dz_mm[i]) == pytest.approx(tuple(mean), abs=1e-9)
+        assert h.n_nodes[i] == len(members)
+    assert tool.dock.history is h
+    OUT.mkdir(exist_ok=True)
+    tool.dock.export_png(OUT / "history_roi_A.png")
+    # outside every polygon
+    assert _click(tool, S.X0 + 8, S.Y0 + 8) is None
+    assert tool.last_message[0] == "No polygon of rois under the click."
+
+
+def test_plugin_menu_and_toolbar_activate_the_tool(qgis_app, qgis_canvas):
+    import diphorm
+
+    iface = mock.MagicMock()
+    plugin = diphorm.classFactory(iface)
+    plugin.initGui()
+    action = plugin.history_action
+    assert action is not None and action.isCheckable()
+    iface.addToolBarIcon.assert_called_once_with(action)
+    assert action in plugin.menu.actions()
+    # the action shows the dock and makes the tool the canvas's tool
+    iface.mainWindow.return_value = None
+    iface.mapCanvas.return_value = qgis_canvas
+    assert plugin.show_history_tool() is True
+    assert qgis_canvas.mapTool() is plugin.history_tool
+    assert plugin.history_tool.action() is action and action.isChecked()
+    iface.addDockWidget.assert_called_once()
+    iface.mainWindow.return_value = mock.MagicMock()
+    plugin.unload()
+    assert qgis_canvas.mapTool() is None and plugin.history_dock is None
+    iface.removeToolBarIcon.assert_called_once_with(action)
