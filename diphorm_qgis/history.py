@@ -56,6 +56,8 @@ POLYGON = qgis_enum("Qgis.GeometryType.Polygon", "QgsWkbTypes.GeometryType.Polyg
 CLICK_TOLERANCE_PX = 3
 #: an RTS target farther than this from the node (horizontal, m) is not plotted
 TARGET_RADIUS_M = 5.0
+#: folders above a product layer searched for the site's store (SITE/products/cam/period/)
+PRODUCT_DEPTH = 4
 #: fields of a ROI layer that name a polygon, in this order
 ROI_NAME_FIELDS = ("roi", "name", "id")
 COLOURS = {"de_mm": "#1f77b4", "dn_mm": "#2ca02c", "dz_mm": "#9467bd", "mag_mm": "#d62728"}
@@ -93,13 +95,15 @@ def _is_store(path: Path) -> bool:
 
 def store_of_layer(layer) -> Path | None:
     """The DIPHORM store behind ``layer``: the ``nodes`` layer of a store, or a point layer of
-    a site's ``products/`` folder (its ``SITE/diphorm.gpkg``); None for any other layer."""
+    a site's ``products/`` folder, at most :data:`PRODUCT_DEPTH` folders down (its
+    ``SITE/diphorm.gpkg``); None for any other layer."""
     path, name = _layer_file(layer)
     if path is None or layer.geometryType() == POLYGON:
         return None
     if _is_store(path) and name in ("", "nodes"):
         return path
-    for folder in (path.parent, path.parent.parent):  # SITE/products/x.gpkg → SITE/diphorm.gpkg
+    # SITE/products/CAMERA/PERIOD/x.gpkg → SITE/diphorm.gpkg
+    for folder in list(path.parents)[:PRODUCT_DEPTH]:
         candidate = folder / "diphorm.gpkg"
         if candidate != path and _is_store(candidate):
             return candidate

@@ -165,6 +165,24 @@ def test_another_active_layer_says_what_to_select(tool, scene):
     assert "'nodes' layer of a site's diphorm.gpkg" in tool.last_message[0]
 
 
+def test_a_product_layer_of_the_site_finds_its_store(scene, tmp_path):
+    import shutil
+
+    from diphorm.diphorm_qgis.history import store_of_layer
+
+    _, nodes, site = scene
+    assert store_of_layer(nodes) == site / "diphorm.gpkg"
+    product = site / "products" / "cam1" / "20240101_20240105" / "nodes.gpkg"
+    product.parent.mkdir(parents=True)
+    shutil.copy(site / "targets.gpkg", product)  # any point layer of the site's products
+    layer = QgsVectorLayer(str(product), "product", "ogr")
+    assert layer.isValid() and store_of_layer(layer) == site / "diphorm.gpkg"
+    elsewhere = tmp_path / "elsewhere.gpkg"
+    shutil.copy(site / "targets.gpkg", elsewhere)
+    other = QgsVectorLayer(str(elsewhere), "other", "ogr")
+    assert other.isValid() and store_of_layer(other) is None
+
+
 def test_a_click_in_a_roi_gives_the_mean_of_its_nodes(tool, scene):
     canvas = scene[0]
     rois = QgsVectorLayer("Polygon?crs=EPSG:32633&field=roi:string", "rois", "memory")
