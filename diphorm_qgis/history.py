@@ -161,6 +161,7 @@ class HistoryMapTool(QgsMapToolEmitPoint):
         self.iface = iface
         self.project = project or QgsProject.instance()
         self.last_message = ("", MESSAGE_INFO)
+        self.last_history = None
         self._stores: dict = {}
         self.setCursor(Qt.CursorShape.CrossCursor)
 
@@ -190,8 +191,13 @@ class HistoryMapTool(QgsMapToolEmitPoint):
 
     def point_clicked(self, point: QgsPointXY):
         """Show the history at a canvas point; returns the :class:`History` or None (and says
-        why in the message bar)."""
-        layer = self.canvas().currentLayer()
+        why in the message bar). The result is also kept in :attr:`last_history`."""
+        self.last_history = self._history_at(point)
+        return self.last_history
+
+    def _history_at(self, point: QgsPointXY):
+        layer = (self.iface.activeLayer() if self.iface is not None
+                 else self.canvas().currentLayer())
         if isinstance(layer, QgsVectorLayer) and layer.geometryType() == POLYGON:
             return self._roi_clicked(layer, point)
         path = store_of_layer(layer) if layer is not None else None
@@ -341,8 +347,12 @@ class HistoryDock(QgsDockWidget):
         tg = history.target
         if tg is not None:
             tt = np.array(tg.dates, dtype=object)
+            # a break (NaN) where the series restarts: each piece has its own reference
+            cut = np.flatnonzero(np.diff(tg.segment) != 0) + 1
+            tt = np.insert(tt, cut, tt[cut])
             for key in ("de_mm", "dn_mm", "dz_mm", "mag_mm"):
-                (line,) = ax.plot(tt, getattr(tg, key), color=COLOURS[key], linestyle="--",
+                y = np.insert(np.asarray(getattr(tg, key), float), cut, np.nan)
+                (line,) = ax.plot(tt, y, color=COLOURS[key], linestyle="--",
                                   linewidth=1.0, label=f"RTS {tg.target_id} {LABELS[key]}")
                 self.rts_lines[key] = line
         for k in np.flatnonzero(np.asarray(history.restart, bool)):

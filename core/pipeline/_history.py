@@ -52,8 +52,10 @@ def _utc(text: str) -> dt.datetime:
 @dataclass
 class TargetHistory:
     """An RTS target's displacement (mm; east, north, up) on the dates it was observed,
-    referenced to its position interpolated at the first date of the node series (or to its
-    first observation when it starts later)."""
+    referenced as the node series is: to its position interpolated at the series' first date,
+    and again at each date where the series restarts on a new surface (``segment`` numbers
+    these pieces, 0 first); a piece that starts before the target's first observation is
+    referenced to that observation."""
 
     target_id: str
     distance_m: float
@@ -61,6 +63,11 @@ class TargetHistory:
     de_mm: np.ndarray
     dn_mm: np.ndarray
     dz_mm: np.ndarray
+    segment: np.ndarray = None
+
+    def __post_init__(self):
+        if self.segment is None:
+            self.segment = np.zeros(len(self.time_utc), np.int64)
 
     @property
     def mag_mm(self) -> np.ndarray:
@@ -350,8 +357,8 @@ def load_targets(site_file):
 def target_history(history: History, targets, displacements, radius_m: float = 5.0
                    ) -> TargetHistory | None:
     """The series of the target nearest the history's position (horizontal distance ≤
-    ``radius_m``), over the history's dates, referenced to the target's displacement
-    interpolated at the history's first date (or its first observation after it)."""
+    ``radius_m``) from the history's first to its last date, on the history's reference (see
+    :class:`TargetHistory`); None when no target is near or none was observed then."""
     if targets is None or len(targets) == 0 or len(history) == 0 \
             or not np.isfinite([history.x, history.y]).all():
         return None
@@ -366,18 +373,27 @@ def target_history(history: History, targets, displacements, radius_m: float = 5
         return None
     t_s = np.array([ts.timestamp() for ts in g["time_utc"]], dtype=float)
     v = g[["de_mm", "dn_mm", "dz_mm"]].to_numpy(float)
-    dates = history.dates
-    t0, t1 = dates[0].timestamp(), dates[-1].timestamp()
-    if t_s[0] <= t0:
-        ref = np.array([np.interp(t0, t_s, v[:, i]) for i in range(3)])
-    else:
-        ref = v[0]
+    dates = np.array([t.timestamp() for t in history.dates])
+    t0, t1 = dates[0], dates[-1]
+    starts = np.concatenate([[t0], dates[1:][np.asarray(history.restart, bool)[1:]]])
     keep = (t_s >= t0) & (t_s <= t1)
     if not keep.any():
         return None
-    w = v[keep] - ref
+    t_k, v_k = t_s[keep], v[keep]
+    seg = np.searchsorted(starts, t_k, side="right") - 1
+    w = np.empty_like(v_k)
+    for j, start in enumerate(starts):
+        m = seg == j
+        if not m.any():
+            continue
+        if t_s[0] <= start:  # the target's position at the start of the piece
+            ref = np.array([np.interp(start, t_s, v[:, i]) for i in range(3)])
+        else:
+            ref = v_k[m][0]
+        w[m] = v_k[m] - ref
     times = [ts.strftime("%Y-%m-%dT%H:%M:%SZ") for ts in g["time_utc"][keep]]
-    return TargetHistory(tid, float(d[k]), times, w[:, 0], w[:, 1], w[:, 2])
+    return TargetHistory(tid, float(d[k]), times, w[:, 0], w[:, 1], w[:, 2],
+                         seg.astype(np.int64))
 
 
 # ----------------------------------------------------------------------------------- export

@@ -25,7 +25,7 @@ TIMES = [f"2024-01-0{d}T12:00:00Z" for d in range(1, 6)]
 INTERPOLATED_DAY = 2        # index into TIMES
 MASKED_NODE = 8             # masked on every date: no usable value, not clickable
 MASKED_DAY_OF_NODE4 = 3     # node 4 is masked on this date only
-RESTART_DAY = 4             # every node restarts (a new surface) on this date
+RESTART_DAY = 3             # every node restarts (a new surface) on this date
 TARGET_OFFSET = (1.0, 0.0)  # the RTS target, m from node 4
 
 
@@ -174,12 +174,14 @@ def test_target_history_is_re_referenced_to_the_first_date(site, store):
     tg = hist.target_history(h, targets, disp, radius_m=5.0)
     assert tg.target_id == "T1" and tg.distance_m == pytest.approx(1.0, abs=1e-6)
     # observations at 00:00 of Jan 2…5 (inside the node's dates, Jan 1 12:00 … Jan 5 12:00);
-    # the target moved 3 mm by Jan 1 12:00 (interpolated): 4 − 3, 6 − 3, 8 − 3, 10 − 3 mm.
+    # the target moved 3 mm by Jan 1 12:00 (interpolated): 4 − 3, 6 − 3, 8 − 3 mm; the node
+    # restarts on Jan 4 12:00, when the target had moved 9 mm: 10 − 9 on Jan 5.
     # Tolerance 1e-6 mm: positions are written with 0.1 mm decimals in metres (exact here).
     assert tg.time_utc == [f"2024-01-0{d}T00:00:00Z" for d in (2, 3, 4, 5)]
-    assert tg.de_mm == pytest.approx([1.0, 3.0, 5.0, 7.0], abs=1e-6)
+    assert tg.de_mm == pytest.approx([1.0, 3.0, 5.0, 1.0], abs=1e-6)
     assert tg.dn_mm == pytest.approx([0, 0, 0, 0], abs=1e-6)
-    assert tg.mag_mm == pytest.approx([1.0, 3.0, 5.0, 7.0], abs=1e-6)
+    assert tg.mag_mm == pytest.approx([1.0, 3.0, 5.0, 1.0], abs=1e-6)
+    assert tg.segment.tolist() == [0, 0, 0, 1]
     # node 0 is √13 = 3.6 m from T1: within 5 m, not within 3 m
     h0 = hist.node_history(store, "cam1", 0)
     assert hist.target_history(h0, targets, disp, radius_m=5.0).target_id == "T1"
@@ -208,4 +210,4 @@ def test_csv_has_one_row_per_date_then_the_target(site, store, tmp_path):
     assert node_rows[MASKED_DAY_OF_NODE4]["status"] == "masked"
     assert [r["interpolated"] for r in node_rows] == ["0", "0", "1", "0", "0"]
     rts_rows = [r for r in rows if r["rts_target"]]
-    assert [float(r["rts_de_mm"]) for r in rts_rows] == pytest.approx([1, 3, 5, 7], abs=1e-3)
+    assert [float(r["rts_de_mm"]) for r in rts_rows] == pytest.approx([1, 3, 5, 1], abs=1e-3)

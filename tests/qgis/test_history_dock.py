@@ -16,6 +16,7 @@ from unittest import mock
 import numpy as np
 import pytest
 from qgis.core import (
+    QgsApplication,
     QgsCoordinateReferenceSystem,
     QgsFeature,
     QgsGeometry,
@@ -25,7 +26,7 @@ from qgis.core import (
     QgsVectorLayer,
 )
 from qgis.gui import QgsMapMouseEvent
-from qgis.PyQt.QtCore import QEvent, QPoint, Qt
+from qgis.PyQt.QtCore import QCoreApplication, QEvent, QPoint, Qt
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = Path("/tmp/diphorm_history_dock")
@@ -59,6 +60,8 @@ def scene(qgis_app, qgis_canvas, tmp_path):
     qgis_canvas.setLayers([])
     qgis_canvas.setCurrentLayer(None)
     project.removeAllMapLayers()
+    QCoreApplication.processEvents()  # the canvas's pending refresh, here rather than later
+    qgis_canvas.waitWhileRendering()
 
 
 @pytest.fixture
@@ -69,7 +72,16 @@ def tool(scene):
     dock = HistoryDock()
     t = HistoryMapTool(canvas, dock)
     yield t
-    dock.deleteLater()
+    _dispose(t, dock)
+
+
+def _dispose(*objects) -> None:
+    """Delete Qt objects now: run the plot's pending redraw, then the deferred deletions (left
+    to a later test's event processing they break pytest-qgis's exit)."""
+    QCoreApplication.processEvents()
+    for obj in objects:
+        obj.deleteLater()
+    QCoreApplication.sendPostedEvents(None, QEvent.Type.DeferredDelete)
 
 
 def _click(tool, x: float, y: float):
@@ -78,13 +90,10 @@ def _click(tool, x: float, y: float):
     px = canvas.getCoordinateTransform().transform(QgsPointXY(x, y))
     event = QgsMapMouseEvent(canvas, QEvent.Type.MouseButtonRelease,
                              QPoint(round(px.x()), round(px.y())), Qt.MouseButton.LeftButton)
-    got = []
-    original = tool.point_clicked
-    with mock.patch.object(tool, "point_clicked", side_effect=lambda p: got.append(
-            original(p)) or got[-1]):
-        tool.canvasReleaseEvent(event)
-    assert len(got) == 1
-    return got[0]
+    tool.last_history = "not clicked"
+    tool.canvasReleaseEvent(event)
+    assert tool.last_history != "not clicked"
+    return tool.last_history
 
 
 def test_a_click_on_a_node_shows_its_series_and_the_target(tool):
@@ -100,7 +109,7 @@ def test_a_click_on_a_node_shows_its_series_and_the_target(tool):
         assert (h.de_mm[i], h.dn_mm[i], h.dz_mm[i], h.sigma_mm[i]) == \
             pytest.approx((de, dn, dz, s), abs=1e-9)
     assert h.target is not None and h.target.target_id == "T1"
-    assert h.target.de_mm == pytest.approx([1, 3, 5, 7], abs=1e-6)
+    assert h.target.de_mm == pytest.approx([1, 3, 5, 1], abs=1e-6)  # restarts with the node
 
     dock = tool.dock
     assert dock.history is h
@@ -121,6 +130,10 @@ def test_a_click_on_a_node_shows_its_series_and_the_target(tool):
     assert len(hollow) == 4 and all(len(ln.get_xdata()) == 1 for ln in hollow)
     assert set(dock.rts_lines) == {"de_mm", "dn_mm", "dz_mm", "mag_mm"}
     assert all(ln.get_linestyle() == "--" for ln in dock.rts_lines.values())
+    # broken where the node restarts: 4 observations and one gap
+    y_rts = np.asarray(dock.rts_lines["de_mm"].get_ydata(), float)
+    assert y_rts[:3] == pytest.approx([1, 3, 5], abs=1e-6) and np.isnan(y_rts[3])
+    assert y_rts[4] == pytest.approx(1.0, abs=1e-6)
     assert "T1" in ax.get_title()
 
     OUT.mkdir(exist_ok=True)
@@ -183,13 +196,19 @@ def test_a_product_layer_of_the_site_finds_its_store(scene, tmp_path):
     assert other.isValid() and store_of_layer(other) is None
 
 
-def test_a_click_in_a_roi_gives_the_mean_of_its_nodes(tool, scene):
-    canvas = scene[0]
+def _roi_layer():
+    """ROI "A" around nodes 0, 1, 3, 4 (a memory layer in the site CRS)."""
     rois = QgsVectorLayer("Polygon?crs=EPSG:32633&field=roi:string", "rois", "memory")
     f = QgsFeature(rois.fields())
     f["roi"] = "A"
     f.setGeometry(QgsGeometry.fromRect(QgsRectangle(S.X0 - 1, S.Y0 - 1, S.X0 + 3, S.Y0 + 3)))
     rois.dataProvider().addFeatures([f])
+    return rois
+
+
+def test_a_click_in_a_roi_gives_the_mean_of_its_nodes(tool, scene):
+    canvas = scene[0]
+    rois = _roi_layer()
     QgsProject.instance().addMapLayer(rois)
     canvas.setCurrentLayer(rois)
     h = _click(tool, S.X0 + 0.5, S.Y0 + 0.5)
@@ -207,9 +226,29 @@ def test_a_click_in_a_roi_gives_the_mean_of_its_nodes(tool, scene):
     assert tool.last_message[0] == "No polygon of rois under the click."
 
 
+def test_a_roi_without_a_store_in_the_project_says_what_to_add(qgis_app, qgis_canvas):
+    from diphorm.diphorm_qgis.history import HistoryDock, HistoryMapTool
+
+    rois = _roi_layer()
+    QgsProject.instance().addMapLayer(rois)
+    qgis_canvas.setCurrentLayer(rois)
+    dock = HistoryDock()
+    tool = HistoryMapTool(qgis_canvas, dock)
+    try:
+        assert tool.point_clicked(QgsPointXY(S.X0 + 0.5, S.Y0 + 0.5)) is None
+        assert "add the 'nodes' layer of SITE/diphorm.gpkg" in tool.last_message[0]
+    finally:
+        qgis_canvas.setCurrentLayer(None)
+        QgsProject.instance().removeAllMapLayers()
+        _dispose(tool, dock)
+
+
 def test_plugin_menu_and_toolbar_activate_the_tool(qgis_app, qgis_canvas):
     import diphorm
 
+    registry = QgsApplication.processingRegistry()
+    if registry.providerById("diphorm") is not None:  # another test's: the plugin adds its own
+        registry.removeProvider(registry.providerById("diphorm"))
     iface = mock.MagicMock()
     plugin = diphorm.classFactory(iface)
     plugin.initGui()
@@ -226,5 +265,6 @@ def test_plugin_menu_and_toolbar_activate_the_tool(qgis_app, qgis_canvas):
     iface.addDockWidget.assert_called_once()
     iface.mainWindow.return_value = mock.MagicMock()
     plugin.unload()
+    QCoreApplication.sendPostedEvents(None, QEvent.Type.DeferredDelete)
     assert qgis_canvas.mapTool() is None and plugin.history_dock is None
     iface.removeToolBarIcon.assert_called_once_with(action)
