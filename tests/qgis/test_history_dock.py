@@ -162,6 +162,23 @@ def test_a_click_between_nodes_takes_the_nearest(tool):
     assert h.target is not None  # T1 is √13 = 3.6 m from node 0, within 5 m
 
 
+def test_a_canvas_in_another_crs_finds_the_same_node(tool, scene):
+    from qgis.core import QgsCoordinateTransform
+
+    canvas = scene[0]
+    web = QgsCoordinateReferenceSystem("EPSG:3857")
+    xform = QgsCoordinateTransform(QgsCoordinateReferenceSystem(S.CRS), web,
+                                   QgsProject.instance())
+    canvas.setDestinationCrs(web)
+    lo = xform.transform(QgsPointXY(S.X0 - 10, S.Y0 - 10))
+    hi = xform.transform(QgsPointXY(S.X0 + 14, S.Y0 + 14))
+    canvas.setExtent(QgsRectangle(lo, hi))
+    x, y = S.node_xy(5)
+    p = xform.transform(QgsPointXY(x + 0.2, y + 0.3))
+    h = _click(tool, p.x(), p.y())
+    assert h is not None and h.label == "cam1 node 5"
+
+
 def test_a_click_far_from_every_node_says_so(tool):
     assert _click(tool, S.X0 - 9, S.Y0 - 9) is None
     text, _ = tool.last_message
