@@ -22,6 +22,7 @@ from pathlib import Path
 
 from qgis.core import (
     QgsCoordinateTransform,
+    QgsCsException,
     QgsFeatureRequest,
     QgsGeometry,
     QgsPointXY,
@@ -30,8 +31,9 @@ from qgis.core import (
     QgsRectangle,
     QgsVectorLayer,
 )
-from qgis.gui import QgsDockWidget, QgsMapToolEmitPoint
+from qgis.gui import QgsDockWidget, QgsMapToolEmitPoint, QgsVertexMarker
 from qgis.PyQt.QtCore import QCoreApplication, Qt
+from qgis.PyQt.QtGui import QColor
 from qgis.PyQt.QtWidgets import (
     QFileDialog,
     QHBoxLayout,
@@ -162,6 +164,7 @@ class HistoryMapTool(QgsMapToolEmitPoint):
         self.project = project or QgsProject.instance()
         self.last_message = ("", MESSAGE_INFO)
         self.last_history = None
+        self.marker = None
         self._stores: dict = {}
         self.setCursor(Qt.CursorShape.CrossCursor)
 
@@ -206,8 +209,8 @@ class HistoryMapTool(QgsMapToolEmitPoint):
                         "Add Vector Layer…, SITE/diphorm.gpkg, layer 'nodes') or a ROI polygon "
                         "layer in the Layers panel, then click on the map."), MESSAGE_WARNING)
             return None
-        p, tol = self._to_layer(layer, point)
         try:
+            p, tol = self._to_layer(layer, point)
             with hist_store(path) as store:
                 data = self._data(path, store)
                 spacing = data.index.spacing_m
@@ -219,10 +222,15 @@ class HistoryMapTool(QgsMapToolEmitPoint):
                     return None
                 camera, node_id, _ = found
                 history = hist.node_history(store, camera, node_id)
+                store_crs = layer.crs()
+        except QgsCsException as exc:
+            self.say(tr(f"The click is outside the area of {layer.name()}'s CRS "
+                        f"({layer.crs().authid()}): {exc}"), MESSAGE_WARNING)
+            return None
         except (DiphormError, ValueError, sqlite3.Error) as exc:
             self.say(str(exc), MESSAGE_WARNING)
             return None
-        return self._show(history, data)
+        return self._show(history, data, store_crs)
 
     def _roi_clicked(self, layer, point: QgsPointXY):
         nodes_layer = project_store_layer(self.project)
@@ -231,7 +239,12 @@ class HistoryMapTool(QgsMapToolEmitPoint):
                         "SITE/diphorm.gpkg to the project, select the ROI layer again, then "
                         "click inside a polygon."), MESSAGE_WARNING)
             return None
-        p, tol = self._to_layer(layer, point)
+        try:
+            p, tol = self._to_layer(layer, point)
+        except QgsCsException as exc:
+            self.say(tr(f"The click is outside the area of {layer.name()}'s CRS "
+                        f"({layer.crs().authid()}): {exc}"), MESSAGE_WARNING)
+            return None
         here = QgsGeometry.fromPointXY(p)
         request = QgsFeatureRequest().setFilterRect(
             QgsRectangle(p.x() - tol, p.y() - tol, p.x() + tol, p.y() + tol))
@@ -249,12 +262,14 @@ class HistoryMapTool(QgsMapToolEmitPoint):
             with hist_store(path) as store:
                 data = self._data(path, store)
                 history = hist.roi_history(store, geom.asWkt(), name=name)
+                store_crs = nodes_layer.crs()
         except (DiphormError, ValueError, sqlite3.Error) as exc:
             self.say(str(exc), MESSAGE_WARNING)
             return None
-        return self._show(history, data)
+        return self._show(history, data, store_crs)
 
-    def _show(self, history, data: _StoreData):
+    def _show(self, history, data: _StoreData, store_crs):
+        self._mark(history, store_crs)
         if data.targets is not None:
             history.target = hist.target_history(history, *data.targets, TARGET_RADIUS_M)
         if data.target_note:
@@ -266,6 +281,32 @@ class HistoryMapTool(QgsMapToolEmitPoint):
             f"; RTS target {history.target.target_id} at {history.target.distance_m:.1f} m"
             if history.target is not None else ""))
         return history
+
+
+    def _mark(self, history, store_crs) -> None:
+        """A cross on the map at the node (the ROI's mean node position)."""
+        if self.marker is None:
+            self.marker = QgsVertexMarker(self.canvas())
+            self.marker.setIconType(QgsVertexMarker.IconType.ICON_CROSS)
+            self.marker.setIconSize(14)
+            self.marker.setPenWidth(3)
+            self.marker.setColor(QColor("#d62728"))
+        xform = QgsCoordinateTransform(store_crs, self.canvas().mapSettings().destinationCrs(),
+                                       self.project)
+        try:
+            self.marker.setCenter(xform.transform(QgsPointXY(history.x, history.y)))
+            self.marker.show()
+        except QgsCsException:
+            self.marker.hide()
+
+    def deactivate(self):  # noqa: D102 (QGIS API): the cross goes with the tool
+        self.clear_marker()
+        super().deactivate()
+
+    def clear_marker(self) -> None:
+        if self.marker is not None:
+            self.canvas().scene().removeItem(self.marker)
+            self.marker = None
 
 
 def hist_store(path: Path):
@@ -364,7 +405,7 @@ class HistoryDock(QgsDockWidget):
         ax.set_xlabel("date (UTC)")
         title = history.label
         if tg is not None:
-            title += f" — RTS {tg.target_id} at {tg.distance_m:.1f} m"
+            title += f"\nRTS {tg.target_id} dashed, {tg.distance_m:.1f} m away"
         ax.set_title(title, fontsize=10)
         loc = mdates.AutoDateLocator()
         ax.xaxis.set_major_locator(loc)

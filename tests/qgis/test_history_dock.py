@@ -72,6 +72,7 @@ def tool(scene):
     dock = HistoryDock()
     t = HistoryMapTool(canvas, dock)
     yield t
+    t.clear_marker()
     _dispose(t, dock)
 
 
@@ -135,6 +136,10 @@ def test_a_click_on_a_node_shows_its_series_and_the_target(tool):
     assert y_rts[:3] == pytest.approx([1, 3, 5], abs=1e-6) and np.isnan(y_rts[3])
     assert y_rts[4] == pytest.approx(1.0, abs=1e-6)
     assert "T1" in ax.get_title()
+    # a cross on the map at the node
+    assert tool.marker is not None and tool.marker.isVisible()
+    c = tool.marker.center()
+    assert (c.x(), c.y()) == pytest.approx(S.node_xy(4), abs=1e-6)
 
     OUT.mkdir(exist_ok=True)
     png = dock.export_png(OUT / "history_node4.png")
