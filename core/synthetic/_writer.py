@@ -494,12 +494,15 @@ def _write_rois(out: Path, model, params) -> None:
                          geometry=Polygon(ring)))
     ring = T.to_world(_ellipse(300.0, 95.0, 9.0, 28.0))[:, :2]
     recs.append(dict(roi="ROI6", zone="stable", rate_mm_day=0.0, geometry=Polygon(ring)))
-    gpd.GeoDataFrame(recs, geometry="geometry", crs=params.crs).to_file(
-        out / "rois.gpkg", layer="rois", driver="GPKG")
+    from ..io.layers import to_gpkg
+
+    # GeoPackage 1.2: QGIS 3.22 (GDAL 3.6) opens it without a warning
+    to_gpkg(gpd.GeoDataFrame(recs, geometry="geometry", crs=params.crs), out / "rois.gpkg",
+            "rois")
     aoi = unary_union([Polygon(T.to_world(_ellipse(z.cx, z.cy, z.ax, z.ay, 96))[:, :2])
                        for z in ZONES])
-    gpd.GeoDataFrame([dict(name="landslide")], geometry=[aoi], crs=params.crs).to_file(
-        out / "rois.gpkg", layer="aoi", driver="GPKG")
+    to_gpkg(gpd.GeoDataFrame([dict(name="landslide")], geometry=[aoi], crs=params.crs),
+            out / "rois.gpkg", "aoi")
 
 
 def _truth_dates(params, tc) -> list[dt.datetime]:
