@@ -444,7 +444,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
 
     done = {}
     for s in set(settings.values()):
-        done.update({k: v for k, v in ms.done_pairs(store, cam_id, s).items()})
+        done.update(ms.done_pairs(store, cam_id, s))
     used = [(i, j) for i, j in pairs if done.get((photos[i].image, photos[j].image),
                                                  (None, ""))[1] == "done"]
     ids = [done[(photos[i].image, photos[j].image)][0] for i, j in used]
