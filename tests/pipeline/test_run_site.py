@@ -297,3 +297,17 @@ def test_stabilise_site_reports_the_motion_of_the_record(site_copy, capsys, tmp_
     ok = [r for r in rows if not r["error"]]
     assert ok and all(r["model"] == "rotation" and r["rx_deg"] != "" for r in ok)
     assert (tmp_path / "m.png").stat().st_size > 10_000
+
+
+def test_a_second_run_of_the_same_site_is_refused(site_copy, capsys):
+    """While one run holds the site's lock, another is a user error (exit 2) that says so."""
+    fcntl = pytest.importorskip("fcntl")
+    lock = site_copy / ".diphorm-run.lock"
+    with open(lock, "a+") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fh.write("pid 12345")
+        fh.flush()
+        assert main(["run", str(site_copy), "--quiet", "--workers", "1"]) == 2
+        assert "another diphorm run" in capsys.readouterr().err
+    # the lock released, the run goes
+    _run_cli(site_copy, "--pairing", "consecutive", "--no-products")
