@@ -173,6 +173,11 @@ def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
                                    max_distance_m=1.5 * spacing_m, factor=factor,
                                    tags={"period": tag, "camera": cam.id})
         out["map_raster"] = str(path)
+        from ..products._maps import write_map_style
+
+        mag = period["mag_mm"].to_numpy(float)
+        top = float(np.nanpercentile(mag, 98)) if np.isfinite(mag).any() else 0.0
+        write_map_style(path, top)          # magnitude in a colour ramp, 0 … p98 of the nodes
     camera = Camera.load(cam.file)
     shape = (camera.height, camera.width)
     path, _ = write_image_view_raster(odir / f"image_view_{tag}.tif", period, shape,

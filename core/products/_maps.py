@@ -138,3 +138,35 @@ def write_map_raster(path, period, dem, crs, max_distance_m: float, factor: int 
     out = write_cog(path, bands, grid.geotransform, crs, NODATA,
                     [d for _, d in MAP_BANDS], meta)
     return out, grid
+
+
+def write_map_style(path, vmax_mm: float) -> Path:
+    """``<raster>.qml`` beside a map-view GeoTIFF: band 5 (magnitude, mm) in a colour ramp
+    from 0 to ``vmax_mm`` (QGIS loads it as the layer's default style instead of showing the
+    first three bands as RGB). The ramp's stops scale from the shipped style's 0–1000 mm."""
+    import re
+
+    from ._vectors import STYLES_DIR
+
+    src = STYLES_DIR / "map_magnitude.qml"
+    if not src.is_file():
+        return None
+    vmax = float(vmax_mm) if vmax_mm and vmax_mm > 0 else 1000.0
+    text = src.read_text(encoding="utf-8")
+
+    def scale(m):
+        v = float(m.group(2)) * vmax / 1000.0
+        return f'{m.group(1)}="{v:.6g}"'
+
+    text = re.sub(r'(classificationMax|maximumValue)="([0-9.eE+-]+)"', scale, text)
+
+    def item(m):
+        line = re.sub(r'(value)="([0-9.eE+-]+)"', scale, m.group(0))
+        v = float(re.search(r'value="([0-9.eE+-]+)"', line).group(1))
+        return re.sub(r'label="[^"]*"', f'label="{v:.0f} mm"', line)
+
+    text = re.sub(r"<item [^>]*/>", item, text)
+    out = Path(path).with_suffix(".qml")
+    out.write_text(text, encoding="utf-8")
+    return out
+
