@@ -147,6 +147,16 @@ class DiphormPlugin:
         self.iface.messageBar().pushMessage("DIPHORM", text, level=level, duration=duration)
 
     def open_sample_project(self) -> bool:
+        site = SAMPLE_PROJECT.parent / "site"
+        if not SAMPLE_PROJECT.is_file() and (site / "diphorm.gpkg").is_file():
+            # scripts/demo ran (core environment, no QGIS): build the project of its record now
+            from .project import build_site_project
+
+            try:
+                build_site_project(site, SAMPLE_PROJECT)
+            except (OSError, FileNotFoundError) as exc:
+                self._say(str(exc), MESSAGE_WARNING)
+                return False
         if not SAMPLE_PROJECT.is_file():
             self._say(self.tr(
                 f"The sample project is not in this installation ({SAMPLE_PROJECT}). From a clone "
