@@ -64,6 +64,7 @@ class RunReport:
     warnings: list = field(default_factory=list)
     failed: list = field(default_factory=list)
     alerts: list = field(default_factory=list)
+    ingest: dict = field(default_factory=dict)
     cameras: dict = field(default_factory=dict)
     seconds: float = 0.0
     dry_run: bool = False
@@ -72,7 +73,7 @@ class RunReport:
     def to_dict(self) -> dict:
         return {"days": self.days, "pairs": self.pairs, "pairs_planned": self.pairs_planned,
                 "gaps": self.gaps, "warnings": self.warnings, "failed": self.failed,
-                "alerts": self.alerts,
+                "alerts": self.alerts, "ingest": self.ingest,
                 "cameras": self.cameras, "seconds": round(self.seconds, 2),
                 "dry_run": self.dry_run, "run_id": self.run_id}
 
@@ -647,7 +648,7 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
             if not options.dry_run:
                 say("ingesting new photos")
                 ing = ingest_site(site, store, progress=stage(0, 10), is_cancelled=is_cancelled)
-                report.cameras["_ingest"] = _plain(ing)
+                _record_ingest(ing, report)
                 check()
                 say("rating photo quality")
                 rate_site(site, store, progress=stage(10, 20), is_cancelled=is_cancelled)
@@ -686,7 +687,6 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
             outcome = "interrupted"
             raise
         finally:
-            report.cameras.pop("_ingest", None)
             report.seconds = time.perf_counter() - t_start
             if run_id is not None:
                 events = [(g["camera"], g.get("day"), "gap", g["reason"]) for g in report.gaps]
@@ -734,11 +734,15 @@ def _reason_text(reasons) -> str:
     return str(reasons)
 
 
-def _plain(obj):
-    if obj is None:
-        return None
-    if isinstance(obj, dict):
-        return obj
-    if hasattr(obj, "to_dict"):
-        return obj.to_dict()
-    return {k: v for k, v in getattr(obj, "__dict__", {}).items() if not k.startswith("_")}
+def _record_ingest(ing, report) -> None:
+    """The ingestion in the summary: counts, and each photo kept aside or source that failed
+    as a warning with its reason (the photos themselves are in the store's ``images``)."""
+    report.ingest = {"new": len(ing.new), "skipped": ing.skipped,
+                     "quarantined": len(ing.quarantined), "refused": len(ing.refused),
+                     "errors": len(ing.errors)}
+    for q in ing.quarantined:
+        report.warnings.append({"camera": q.get("camera"), "warning": (
+            f"{q.get('name')} quarantined: {q.get('reason')}")})
+    for e in ing.errors:
+        report.warnings.append({"camera": e.get("camera"), "warning": (
+            f"ingestion from {e.get('source')} failed: {e.get('error')} (tried again next run)")})

@@ -178,6 +178,10 @@ def test_bad_input_is_recorded_and_the_run_goes_on(site_copy, capsys):
                                  (photos[1].name,)).fetchone()
     con.close()
     assert status == "quarantined" and reason
+    # … and the run's summary says so
+    assert s["ingest"]["quarantined"] == 1
+    assert any(photos[1].name in w["warning"] and "quarantined" in w["warning"]
+               for w in s["warnings"]), s["warnings"]
 
 
 def _add_second_camera(site_dir):
