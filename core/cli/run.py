@@ -28,7 +28,9 @@ def _day(text: str) -> dt.date:
 
 def _site_and_period(p, what: str) -> None:
     """SITE, --from, --to, --camera: the arguments of run and export."""
-    p.add_argument("site", metavar="SITE", help="the site folder or its site.toml")
+    from ._sitearg import add_site_argument
+
+    add_site_argument(p)
     p.add_argument("--from", dest="date_from", metavar="DATE", type=_day,
                    help=f"first local day {what} (YYYY-MM-DD)")
     p.add_argument("--to", dest="date_to", metavar="DATE", type=_day,

@@ -147,13 +147,11 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
         kc = int(np.searchsorted(tsec, collapse))
         phases = [(0, kc - 1), (kc, len(tsec) - 1)]
     if site.rois:
-        import geopandas as gpd
         from shapely.geometry import Point
 
-        layer = site.rois.get("layer")
-        gdf = gpd.read_file(site.rois["file"], layer=layer) if layer else \
-            gpd.read_file(site.rois["file"])
-        idf = site.rois.get("id_field", "id")
+        from ._export import read_rois
+
+        gdf, idf = read_rois(site)
         finite = np.isfinite(xyz[:, :2]).all(axis=1)
         # shapely 1.8 makes Point(nan, nan) an empty point whose .x raises: test finite ones
         pts = [Point(a, b) if f else None for (a, b), f in zip(xyz[:, :2], finite)]

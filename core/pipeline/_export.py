@@ -195,14 +195,14 @@ def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
     return out
 
 
-def _read_rois(site):
-    """The site's ROI polygons and their id field."""
+def read_rois(site):
+    """The site's ROI polygons (``[rois]``) and their id field (default ``id``)."""
     import geopandas as gpd
 
     layer = site.rois.get("layer")
     rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
         gpd.read_file(site.rois["file"])
-    return rois, site.rois.get("id_field", "roi")
+    return rois, site.rois.get("id_field", "id")
 
 
 def _rois(site, series, nodes, period, odir, tag):
@@ -215,7 +215,7 @@ def _rois(site, series, nodes, period, odir, tag):
     )
     from ..products import write_roi_products
 
-    rois, idf = _read_rois(site)
+    rois, idf = read_rois(site)
     membership = nodes_in_rois(nodes, rois, id_field=idf)
     stats = roi_statistics(period, membership, nodes)
     curves, fits = {}, {}

@@ -171,14 +171,12 @@ def _control_pixels(site, dm, stable: np.ndarray) -> np.ndarray:
     out = np.zeros(stable.shape, bool)
     if not ids or not site.rois:
         return out
-    import geopandas as gpd
     from matplotlib.path import Path as MplPath
 
+    from ._export import read_rois
+
     ids = [ids] if isinstance(ids, str) else list(ids)
-    layer = site.rois.get("layer")
-    rois = gpd.read_file(site.rois["file"], layer=layer) if layer else \
-        gpd.read_file(site.rois["file"])
-    idf = site.rois.get("id_field", "id")
+    rois, idf = read_rois(site)
     chosen = rois[rois[idf].astype(str).isin(ids)]
     if chosen.empty:
         raise ConfigError(f"{site.file}: run.control_roi names {', '.join(ids)}, which "

@@ -44,7 +44,7 @@ def update_warnings(site, store, cam_id: str, report) -> None:
     from ..analysis import evaluate_roi_warning, nodes_in_rois, roi_curve
     from ..io.alerts import notify_alert
     from ..store import _monitoring as ms
-    from ._export import _frames, _read_rois
+    from ._export import _frames, read_rois
 
     if not site.rois:
         return
@@ -52,7 +52,7 @@ def update_warnings(site, store, cam_id: str, report) -> None:
     series, nodes = _frames(store, cam_id)
     if series.empty or nodes.empty:
         return
-    rois, idf = _read_rois(site)
+    rois, idf = read_rois(site)
     membership = nodes_in_rois(nodes, rois, id_field=idf)
     for rid in sorted(set(membership["roi"])):
         try:

@@ -278,10 +278,14 @@ def test_roi_levels_call_the_users_hook_once_per_change(site_copy, capsys, monke
     _run_cli(site_copy, "--pairing", "reference", "--no-products")
     capsys.readouterr()
     assert len(got.read_text().splitlines()) == len(sent)
-    # a bad [warning] table is a user error that names it
+    # a bad [warning] table is a user error that names the table and the key
+    from diphorm.core.errors import ConfigError
+    from diphorm.core.pipeline._warning import warning_thresholds
+    from diphorm.core.site import load_site
+
     toml.write_text(toml.read_text().replace("attention = 0.01", "attention = -1"))
-    (site_copy / "incoming" / "cam1" / "x").write_text("")    # something new to do
-    assert main(["run", str(site_copy), "--quiet", "--workers", "1"]) in (0, 2)
+    with pytest.raises(ConfigError, match=r"\[warning\].*velocity_mm_d"):
+        warning_thresholds(load_site(site_copy))
 
 
 def test_stabilise_site_reports_the_motion_of_the_record(site_copy, capsys, tmp_path):
