@@ -10,6 +10,7 @@ local date-time or a date (00:00) is taken in the site's ``timezone``; all are s
 from __future__ import annotations
 
 import datetime as dt
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,7 +92,7 @@ RUN_KEYS = {
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
             "targets", "dic", "projection", "quality", "stabilise", "run", "warning", "truth",
-            "generator"}
+            "generator", "store"}
 
 
 @dataclass
@@ -183,6 +184,8 @@ class Site:
     generator: dict | None
     raw: dict
     run: dict = field(default_factory=dict)
+    #: ``[store]``: ``url`` (a PostGIS store; the GeoPackage when absent) and ``schema``.
+    store: dict = field(default_factory=dict)
 
     @property
     def tz(self):
@@ -486,6 +489,7 @@ def load_site(path, check_files: bool = True) -> Site:
     ck.typed(doc, "warning", (dict,), "", required=False)
     truth = ck.typed(doc, "truth", (dict,), "", required=False)
     generator = ck.typed(doc, "generator", (dict,), "", required=False)
+    store = _store_table(ck, doc)
     return Site(
         root=root, file=path, name=name, crs=crs, timezone=tzname, cameras=cameras,
         sources=sources, surfaces=surfaces, rois=rois, targets=targets,
@@ -494,4 +498,30 @@ def load_site(path, check_files: bool = True) -> Site:
         quality=ck.params(doc.get("quality"), QUALITY_KEYS, "quality"),
         stabilise=ck.params(doc.get("stabilise"), STABILISE_KEYS, "stabilise"),
         truth=truth, generator=generator, raw=doc,
-        run=ck.params(doc.get("run"), RUN_KEYS, "run"))
+        run=ck.params(doc.get("run"), RUN_KEYS, "run"), store=store)
+
+
+_SCHEMA_NAME = re.compile(r"[a-z_][a-z0-9_]{0,62}")
+
+
+def _store_table(ck: _Checker, doc: dict) -> dict:
+    """``[store]``: ``url`` checked to be a PostgreSQL URL without a password (the message
+    never repeats it), ``schema`` a plain PostgreSQL name."""
+    table = ck.typed(doc, "store", (dict,), "", required=False)
+    if table is None:
+        return {}
+    ck.no_unknown(table, {"url", "schema"}, "store")
+    out = {}
+    url = ck.typed(table, "url", (str,), "store", required=False)
+    if url is not None:
+        from .store._postgis import check_url
+
+        check_url(url, f"{ck.path}: key 'store.url'")
+        out["url"] = url
+    schema = ck.typed(table, "schema", (str,), "store", required=False)
+    if schema is not None:
+        if not _SCHEMA_NAME.fullmatch(schema):
+            ck.fail("store.schema", f"expected lowercase letters, digits and _ (at most 63, not "
+                                    f"starting with a digit), got {schema!r}")
+        out["schema"] = schema
+    return out

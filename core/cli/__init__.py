@@ -34,6 +34,7 @@ COMMAND_MODULES = (
     "quality",
     "run",
     "compare",
+    "store",
 )
 
 

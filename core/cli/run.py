@@ -113,12 +113,13 @@ class _Log:
 
 def run_command(args):
     from ..pipeline import RunOptions, run_site
-    from ..site import load_site
+    from ..store import site_store_location
     from . import CommandResult, Progress
+    from ._sitearg import load_site_arg
 
     # missing files (a surface, a mask) must not stop the other days and cameras: the run
     # reports each one where it is needed
-    site = load_site(args.site, check_files=False)
+    site = load_site_arg(args, check_files=False)
     # progress goes to stderr, so it is shown with --json too (only --quiet silences it)
     quiet = args.quiet
     bar = Progress("run", quiet=quiet)
@@ -154,18 +155,18 @@ def run_command(args):
         lines.append(f"  failed: {f.get('camera', '')} {f.get('epoch', '')}: {f['reason']}")
     for w in s["warnings"]:
         lines.append(f"  warning: {w.get('camera', '')}: {w['warning']}")
-    lines.append(f"  store: {Path(site.root) / 'diphorm.gpkg'}; log: "
+    lines.append(f"  store: {site_store_location(site)}; log: "
                  f"{Path(site.root) / 'logs' / 'run.log'}")
     return CommandResult(summary=s, text="\n".join(lines))
 
 
 def evaluate_command(args):
     from ..pipeline import evaluate_site
-    from ..site import load_site
     from ..store import open_site_store
     from . import CommandResult
+    from ._sitearg import load_site_arg
 
-    site = load_site(args.site)
+    site = load_site_arg(args)
     with open_site_store(site, create=False) as store:
         r = evaluate_site(site, store, camera=args.camera, radius_m=args.radius)
     return CommandResult(summary=r, text=format_evaluation(r))
@@ -225,11 +226,11 @@ def register_export(subparsers, common) -> None:
 
 def export_command(args):
     from ..pipeline import export_site
-    from ..site import load_site
     from ..store import open_site_store
     from . import CommandResult, Progress
+    from ._sitearg import load_site_arg
 
-    site = load_site(args.site, check_files=False)
+    site = load_site_arg(args, check_files=False)
     what = [w.strip() for w in args.what.split(",") if w.strip()]
     with open_site_store(site, create=False) as store:
         res = export_site(site, store, out_dir=args.out, what=what, date_from=args.date_from,

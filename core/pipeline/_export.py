@@ -289,8 +289,8 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
         rows = [{"target": k, **{kk: v.get(kk) for kk in ("rmse_mm", "bias_mm", "r", "n")}}
                 for k, v in {**m["targets"], "overall": m["overall"]}.items()]
         tables.append(("DIPHORM against the RTS targets (mm)", rows))
-    events = store.query("SELECT camera, day, kind, reason FROM run_events WHERE camera = ? "
-                         "AND kind = 'gap' GROUP BY day, reason ORDER BY day", (cam,))
+    events = store.query("SELECT DISTINCT day, reason FROM run_events WHERE camera = ? "
+                         "AND kind = 'gap' ORDER BY day, reason", (cam,))
     gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
     content = ReportContent(
         title="DIPHORM monitoring report",

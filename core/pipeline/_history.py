@@ -239,7 +239,7 @@ def node_history(store, camera: str, node_id: int) -> History:
     """
     rows = _rows(store, camera, [node_id])
     if not rows:
-        raise ValueError(f"{store.path}: no series for node {node_id} of camera {camera!r}")
+        raise ValueError(f"{store.location}: no series for node {node_id} of camera {camera!r}")
     status = [r[9] for r in rows]
     usable = np.array([s in USABLE_STATUSES for s in status])
     vals = np.array([[_nan(v) for v in r[2:7]] for r in rows], dtype=float)

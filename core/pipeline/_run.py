@@ -633,7 +633,9 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
             raise CancelledError("the run was cancelled; what is done is kept")
 
     lock = _SiteLock(site)
-    with lock, open_site_store(site) as store:
+    # the file lock guards the site folder; a PostGIS store also refuses a run of the same
+    # site from another machine (an advisory lock on its schema)
+    with lock, open_site_store(site) as store, store.exclusive(f"a run of {site.name}"):
         if not options.dry_run:
             _clean_partial_files(site)
         run_id = None

@@ -39,7 +39,7 @@ _TABLES = (
 
 def apply_v2(conn) -> None:
     """Migration 2: create the acquisition/quality tables and list them for QGIS."""
-    from ._gpkg import register_attributes
+    from ._dialect import register_attributes
 
     conn.execute("""CREATE TABLE images (
         id INTEGER PRIMARY KEY,
@@ -148,13 +148,14 @@ def rated_images(store, camera: str | None = None) -> list[dict]:
 def save_ratings(store, ratings: Iterable[dict]) -> None:
     """Insert or replace ratings (``image_id, rating, reason, method, measures, rated_utc``)
     in one transaction."""
+    from ._dialect import upsert
+
     with store.transaction() as conn:
         for r in ratings:
-            conn.execute("INSERT OR REPLACE INTO ratings (image_id, rating, reason, method, "
-                         "measures, rated_utc) VALUES (?, ?, ?, ?, ?, ?)",
-                         (r["image_id"], int(r["rating"]), r["reason"], r["method"],
-                          json.dumps(r.get("measures") or {}, sort_keys=True),
-                          r["rated_utc"]))
+            upsert(conn, "ratings", ("image_id", "rating", "reason", "method", "measures",
+                                     "rated_utc"), ("image_id",),
+                   (r["image_id"], int(r["rating"]), r["reason"], r["method"],
+                    json.dumps(r.get("measures") or {}, sort_keys=True), r["rated_utc"]))
 
 
 def save_selection(store, selected: Iterable[dict], gaps: Iterable[dict],

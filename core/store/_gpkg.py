@@ -152,3 +152,18 @@ def point_blob(x: float, y: float, z: float | None, srs_id: int) -> bytes:
         coords = tuple(float("nan") for _ in coords)
     wkb_type = 1 if z is None else 1001            # ISO WKB Point / Point Z
     return header + struct.pack("<BI", 1, wkb_type) + struct.pack(f"<{len(coords)}d", *coords)
+
+
+def point_from_blob(blob) -> tuple | None:
+    """``(x, y, z)`` of a GeoPackage point blob (z None for 2D; NaN for the empty point);
+    None for NULL."""
+    if blob is None:
+        return None
+    b = bytes(blob)
+    if b[:2] != b"GP":
+        raise ValueError("not a GeoPackage geometry blob")
+    flags = b[3]
+    envelope = (0, 32, 48, 48, 64)[(flags >> 1) & 0x07]
+    from ._postgis import point_from_ewkb
+
+    return point_from_ewkb(b[8 + envelope:])

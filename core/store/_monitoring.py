@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import sqlite3
 
-from ._gpkg import register_attributes, register_points
+from ._dialect import has_table, insert_id, point_geometry, register_attributes, register_points
+from ._dialect import update_extent, upsert
 
 __all__ = ["migration_v3"]
 
@@ -133,14 +134,14 @@ def write_pair(store, outcome, ref_time_utc: str, later_time_utc: str, settings:
     with store.transaction() as conn:
         conn.execute("DELETE FROM pairs WHERE camera = ? AND ref_image = ? AND later_image = ? "
                      "AND settings = ?", (t.camera_id, t.ref_image, t.later_image, settings))
-        cur = conn.execute(
+        pid = insert_id(
+            conn,
             "INSERT INTO pairs (camera, ref_image, later_image, ref_time_utc, later_time_utc, "
             "epoch, settings, status, reason, n_nodes, n_ok, median_ncc, seconds, computed_utc) "
             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
             (t.camera_id, t.ref_image, t.later_image, ref_time_utc, later_time_utc, t.epoch,
              settings, outcome.status, outcome.reason or None, s["nodes"], s["ok"],
              s["median_ncc"], round(outcome.seconds, 3), computed_utc))
-        pid = cur.lastrowid
         if outcome.node_status is not None:
             d = outcome.d_mm
             conn.executemany(
@@ -189,15 +190,13 @@ def has_nodes(store, camera: str, epoch: str) -> bool:
 def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, in_aoi,
                 anchor, control) -> None:
     """The node grid of one camera and surface epoch (PointZ; empty point without depth)."""
-    from ._gpkg import point_blob, update_extent
-
     sid = store.srs_id if store.srs_id is not None else -1
     with store.transaction() as conn:
         conn.execute("DELETE FROM nodes WHERE camera = ? AND epoch = ?", (camera, epoch))
         conn.executemany(
             "INSERT INTO nodes (geom, camera, epoch, node_id, col, row, x, y, z, theta_deg, "
             "gsd_m, in_aoi, anchor, control) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            [(point_blob(xyz[i, 0], xyz[i, 1], xyz[i, 2], sid), camera, epoch, i,
+            [(point_geometry(conn, xyz[i, 0], xyz[i, 1], xyz[i, 2], sid), camera, epoch, i,
               float(cols[i]), float(rows_px[i]), _f(xyz[i, 0]), _f(xyz[i, 1]), _f(xyz[i, 2]),
               _f(theta[i]), _f(gsd[i]), int(in_aoi[i]), int(anchor[i]), int(control[i]))
              for i in range(len(cols))])
@@ -223,7 +222,7 @@ def write_series(store, camera: str, pairing: str, rows) -> None:
             "mag_mm, sigma_mm, vel_mm_d, interpolated, restart, status, pairing) VALUES "
             "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
         # nodes inside a recorded collapse keep their flag through a rewrite
-        if conn.execute("SELECT 1 FROM sqlite_master WHERE name = 'collapses'").fetchone():
+        if has_table(conn, "collapses"):
             for t_after, nodes in [(r[0], _json.loads(r[1] or "[]")) for r in conn.execute(
                     "SELECT time_after_utc, nodes FROM collapses WHERE camera = ?", (camera,))]:
                 conn.executemany(
@@ -233,9 +232,8 @@ def write_series(store, camera: str, pairing: str, rows) -> None:
 
 def start_run(store, version: str, settings_hash: str, command: str, started_utc: str) -> int:
     with store.transaction() as conn:
-        return conn.execute("INSERT INTO runs (started_utc, version, settings_hash, command) "
-                            "VALUES (?, ?, ?, ?)",
-                            (started_utc, version, settings_hash, command)).lastrowid
+        return insert_id(conn, "INSERT INTO runs (started_utc, version, settings_hash, command) "
+                         "VALUES (?, ?, ?, ?)", (started_utc, version, settings_hash, command))
 
 
 def end_run(store, run_id: int, outcome: str, summary: dict, ended_utc: str,
@@ -293,7 +291,7 @@ def stored_selection(store):
     """The daily selection as the quality stage left it: ``(selected, gaps)`` lists of dicts
     (``camera, day, rank, image, image_id, rating, time_utc, path``; ``camera, day,
     reasons``). Empty before the first run."""
-    have = {r[0] for r in store.query("SELECT name FROM sqlite_master WHERE type = 'table'")}
+    have = set(store.tables())
     if not {"selections", "images", "gaps"} <= have:
         return [], []
     sel = [dict(r) for r in store.query(
@@ -402,10 +400,10 @@ def has_alert(store, camera: str, roi: str, time_utc: str, kind: str) -> bool:
 
 def write_alert(store, camera: str, roi: str, kind: str, alert: dict, notified=None) -> None:
     with store.transaction() as conn:
-        conn.execute(
-            "INSERT OR REPLACE INTO alerts (camera, roi, time_utc, kind, level, previous_level, "
-            "changed, velocity_mm_d, acceleration_mm_d2, forecast, alert, notified) VALUES "
-            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        upsert(
+            conn, "alerts", ("camera", "roi", "time_utc", "kind", "level", "previous_level",
+                             "changed", "velocity_mm_d", "acceleration_mm_d2", "forecast",
+                             "alert", "notified"), ("camera", "roi", "time_utc", "kind"),
             (camera, roi, alert["time_utc"], kind, alert["level"], alert.get("previous_level"),
              int(bool(alert.get("changed"))), alert.get("velocity_mm_d"),
              alert.get("acceleration_mm_d2"),

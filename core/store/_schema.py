@@ -12,7 +12,8 @@ import sqlite3
 from dataclasses import dataclass
 from typing import Callable
 
-from ._gpkg import ensure_gpkg, register_attributes
+from ._dialect import is_postgis, register_attributes
+from ._gpkg import ensure_gpkg
 
 __all__ = ["Migration", "MIGRATIONS", "latest_version"]
 
@@ -27,7 +28,8 @@ class Migration:
 
 
 def _v1_foundation(conn: sqlite3.Connection) -> None:
-    ensure_gpkg(conn)
+    if not is_postgis(conn):
+        ensure_gpkg(conn)
     conn.execute("""CREATE TABLE diphorm_meta (
         id INTEGER PRIMARY KEY, key TEXT NOT NULL UNIQUE, value TEXT)""")
     conn.execute("""CREATE TABLE runs (

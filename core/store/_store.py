@@ -1,14 +1,16 @@
-"""The :class:`Store`: one GeoPackage per site, opened, migrated and written in transactions."""
+"""The :class:`Store`: a site's GeoPackage (default) or its schema in a shared PostGIS database,
+opened, migrated and written in transactions."""
 
 from __future__ import annotations
 
 import datetime as dt
 import sqlite3
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 from ..errors import ConfigError, InputError
-from ._gpkg import GPKG_APPLICATION_ID, srs_id_for
+from ._dialect import has_table, is_postgis, srs_id_for, table_names
+from ._gpkg import GPKG_APPLICATION_ID
 from ._schema import MIGRATIONS, latest_version
 
 __all__ = ["Store", "open_site_store", "utc_text", "STORE_NAME"]
@@ -32,29 +34,39 @@ def utc_text(t: dt.datetime | None = None) -> str:
 
 
 class Store:
-    """A site's store: a GeoPackage read and written through ``sqlite3``.
+    """A site's store: a GeoPackage read and written through ``sqlite3``, or a schema of a
+    PostgreSQL + PostGIS database read and written through ``psycopg2`` (the same tables).
 
-    Open it with :meth:`open` (or :func:`open_site_store`); it is created and brought to the
-    latest schema on open. Write only inside :meth:`transaction`: a step's rows are committed
-    together or not at all, so a run killed at any moment leaves the store consistent.
+    Open it with :meth:`open` or :meth:`open_postgis` (or :func:`open_site_store`); it is
+    created and brought to the latest schema on open. Write only inside :meth:`transaction`: a
+    step's rows are committed together or not at all, so a run killed at any moment leaves the
+    store consistent.
 
     Attributes
     ----------
-    path : Path
-        The ``.gpkg`` file.
+    path : Path or None
+        The ``.gpkg`` file (None for a PostGIS store).
+    location : str
+        The store in messages: the file, or the URL and schema.
+    backend : str
+        ``"gpkg"`` or ``"postgis"``.
     crs : str or None
         The site CRS the store was created with (``diphorm_meta`` key ``crs``).
     srs_id : int or None
-        Its ``gpkg_spatial_ref_sys`` id, for geometry blobs.
+        Its spatial reference id (``gpkg_spatial_ref_sys`` or PostGIS's ``spatial_ref_sys``).
+    migrated_from : int
+        The schema version the store had before this opening migrated it.
     """
 
-    def __init__(self, path: Path, conn: sqlite3.Connection, crs: str | None,
-                 srs_id: int | None):
+    def __init__(self, path: Path | None, conn, crs: str | None, srs_id: int | None):
         self.path = path
         self._conn = conn
         self.crs = crs
         self.srs_id = srs_id
         self._depth = 0
+        self.migrated_from = 0
+        self.backend = "postgis" if is_postgis(conn) else "gpkg"
+        self.location = conn.location if self.backend == "postgis" else str(path)
 
     # -- opening --------------------------------------------------------------------------
     @classmethod
@@ -102,9 +114,42 @@ class Store:
             conn.close()
             raise InputError(f"{path} is an SQLite file but not a GeoPackage: move it away or "
                              "give another path")
+        return cls._opened(path, conn, crs, migrations)
+
+    @classmethod
+    def open_postgis(cls, url: str, schema: str, crs: str | None = None, migrations=None,
+                     create: bool = True) -> Store:
+        """Open (and create, and migrate) the store in ``schema`` of the PostGIS database at
+        ``url`` (``postgresql:///?service=NAME``; see :mod:`~diphorm.core.store._postgis`).
+
+        Raises
+        ------
+        ConfigError
+            A password in ``url``; the server cannot be reached; the database has no PostGIS;
+            the schema holds tables that are not a DIPHORM store; a newer schema; another CRS.
+        InputError
+            ``create=False`` and the schema does not exist.
+        DependencyError
+            ``psycopg2`` is not installed.
+        """
+        from ._postgis import connect
+
+        migrations = sorted(migrations or MIGRATIONS, key=lambda m: m.version)
+        conn = connect(url, schema, create=create)
+        names = table_names(conn)
+        if names and "diphorm_migrations" not in names:
+            conn.close()
+            raise ConfigError(f"the schema of {conn.location} holds tables that are not a "
+                              "DIPHORM store: give the site another [store] schema")
+        return cls._opened(None, conn, crs, migrations)
+
+    @classmethod
+    def _opened(cls, path, conn, crs, migrations) -> Store:
         store = cls(path, conn, None, None)
         try:
-            store._migrate(migrations, crs)
+            lock = conn.migration_lock() if store.backend == "postgis" else nullcontext()
+            with lock:
+                store._migrate(migrations, crs)
             store._bind_crs(crs)
         except BaseException:
             conn.close()
@@ -114,9 +159,10 @@ class Store:
     def _migrate(self, migrations, crs: str | None = None) -> None:
         known = latest_version(migrations)
         have = self._applied_version()
+        self.migrated_from = have
         if have > known:
             raise ConfigError(
-                f"{self.path} was written by a newer DIPHORM (schema {have}; this one knows "
+                f"{self.location} was written by a newer DIPHORM (schema {have}; this one knows "
                 f"{known}): upgrade DIPHORM to read it")
         applied = self._applied_set()
         for m in migrations:
@@ -146,8 +192,11 @@ class Store:
         return {int(r[0]) for r in self._conn.execute("SELECT version FROM diphorm_migrations")}
 
     def _has_table(self, name: str) -> bool:
-        return self._conn.execute("SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') "
-                                  "AND name = ?", (name,)).fetchone() is not None
+        return has_table(self._conn, name)
+
+    def has_table(self, name: str) -> bool:
+        """Whether the store has the table ``name`` (a migration's tables, an older store)."""
+        return has_table(self._conn, name)
 
     def _bind_crs(self, crs: str | None) -> None:
         stored = self.meta("crs")
@@ -158,8 +207,8 @@ class Store:
                 self.set_meta("srs_id", str(sid), conn)
             stored = crs
         elif stored is not None and crs is not None and not _same_crs(stored, crs):
-            raise ConfigError(f"{self.path} holds coordinates in {stored}, not in {crs}: the "
-                              "site's crs changed; use a new store (move this one away)")
+            raise ConfigError(f"{self.location} holds coordinates in {stored}, not in {crs}: "
+                              "the site's crs changed; use a new store (move this one away)")
         self.crs = stored
         sid = self.meta("srs_id")
         self.srs_id = int(sid) if sid is not None else None
@@ -174,9 +223,10 @@ class Store:
     def transaction(self):
         """``with store.transaction() as conn:`` — all or nothing.
 
-        ``BEGIN IMMEDIATE`` takes the write lock at once (another writer waits up to a minute);
-        the block's statements are committed when it ends and rolled back if it raises.
-        Nested calls join the outer transaction.
+        ``BEGIN IMMEDIATE`` takes the GeoPackage's write lock at once (another writer waits up
+        to a minute; PostgreSQL locks rows as they are written); the block's statements are
+        committed when it ends and rolled back if it raises. Nested calls join the outer
+        transaction.
         """
         if self._depth:
             self._depth += 1
@@ -185,20 +235,24 @@ class Store:
             finally:
                 self._depth -= 1
             return
-        self._conn.execute("BEGIN IMMEDIATE")
+        self._conn.execute("BEGIN" if self.backend == "postgis" else "BEGIN IMMEDIATE")
         self._depth = 1
         try:
             yield self._conn
         except BaseException:
-            self._conn.execute("ROLLBACK")
+            if self.backend == "postgis":
+                self._conn.rollback()
+            else:
+                self._conn.execute("ROLLBACK")
             raise
         else:
             self._conn.execute("COMMIT")
         finally:
             self._depth = 0
 
-    def query(self, sql: str, params=()) -> list[sqlite3.Row]:
-        """Rows of a ``SELECT`` (each a :class:`sqlite3.Row`: by name or index)."""
+    def query(self, sql: str, params=()) -> list:
+        """Rows of a ``SELECT`` (each by name or index: :class:`sqlite3.Row`, or psycopg2's
+        ``DictRow``)."""
         return self._conn.execute(sql, params).fetchall()
 
     def meta(self, key: str) -> str | None:
@@ -220,10 +274,37 @@ class Store:
                 c.execute(sql, (key, value))
 
     def tables(self) -> list[str]:
-        """Names of the store's tables (SQLite's internal ones left out)."""
-        return [r[0] for r in self._conn.execute(
-            "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' "
-            "ORDER BY name")]
+        """Names of the store's tables (the back end's internal ones left out)."""
+        return table_names(self._conn)
+
+    def columns(self, table: str) -> list[str]:
+        """Column names of ``table`` in their order."""
+        if self.backend == "postgis":
+            return [r[0] for r in self.query(
+                "SELECT column_name FROM information_schema.columns WHERE table_schema = "
+                "current_schema() AND table_name = ? ORDER BY ordinal_position", (table,))]
+        return [r[1] for r in self.query(f"PRAGMA table_info({table})")]
+
+    @contextmanager
+    def exclusive(self, what: str = "a run"):
+        """``with store.exclusive("a run of SITE"):`` — one writer of a PostGIS store at a time.
+
+        A session advisory lock on the site's schema (``pg_try_advisory_lock``), held until the
+        block ends or the connection closes (a killed run releases it). A second holder is
+        refused at once with a :class:`ConfigError` that names who holds it. A GeoPackage
+        needs none here: ``diphorm run`` holds its file lock.
+        """
+        if self.backend != "postgis":
+            yield self
+            return
+        if not self._conn.try_lock():
+            raise ConfigError(f"{what} cannot start: another diphorm run writes the PostGIS "
+                              f"store {self.location} ({self._conn.lock_holder()}): wait for "
+                              "it to finish")
+        try:
+            yield self
+        finally:
+            self._conn.unlock()
 
     def close(self) -> None:
         self._conn.close()
@@ -235,7 +316,7 @@ class Store:
         self.close()
 
     def __repr__(self) -> str:
-        return f"Store({str(self.path)!r}, schema {self.schema_version})"
+        return f"Store({self.location!r}, schema {self.schema_version})"
 
 
 def _same_crs(a: str, b: str) -> bool:
@@ -244,6 +325,23 @@ def _same_crs(a: str, b: str) -> bool:
     return same_crs(a, b)
 
 
+def site_store_location(site) -> str:
+    """Where a site's store is, for messages: ``SITE/diphorm.gpkg``, or the PostGIS URL and
+    schema of its ``[store]`` table."""
+    url = (getattr(site, "store", None) or {}).get("url")
+    if url:
+        from ._postgis import describe, schema_for
+
+        return describe(url, schema_for(site))
+    return str(Path(site.root) / STORE_NAME)
+
+
 def open_site_store(site, create: bool = True) -> Store:
-    """The store of a loaded :class:`~diphorm.core.site.Site`: ``site.root / "diphorm.gpkg"``."""
+    """The store of a loaded :class:`~diphorm.core.site.Site`: ``site.root / "diphorm.gpkg"``,
+    or the site's schema in the PostGIS database of ``[store] url``."""
+    url = (getattr(site, "store", None) or {}).get("url")
+    if url:
+        from ._postgis import schema_for
+
+        return Store.open_postgis(url, schema_for(site), crs=site.crs, create=create)
     return Store.open(Path(site.root) / STORE_NAME, crs=site.crs, create=create)
