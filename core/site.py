@@ -184,7 +184,8 @@ class Site:
     generator: dict | None
     raw: dict
     run: dict = field(default_factory=dict)
-    #: ``[store]``: ``url`` (a PostGIS store; the GeoPackage when absent) and ``schema``.
+    #: ``[store]``: ``url`` (a PostGIS store; the GeoPackage when absent), ``schema`` and
+    #: ``authcfg`` (QGIS's authentication configuration of the connection).
     store: dict = field(default_factory=dict)
 
     @property
@@ -510,7 +511,7 @@ def _store_table(ck: _Checker, doc: dict) -> dict:
     table = ck.typed(doc, "store", (dict,), "", required=False)
     if table is None:
         return {}
-    ck.no_unknown(table, {"url", "schema"}, "store")
+    ck.no_unknown(table, {"url", "schema", "authcfg"}, "store")
     out = {}
     url = ck.typed(table, "url", (str,), "store", required=False)
     if url is not None:
@@ -524,4 +525,8 @@ def _store_table(ck: _Checker, doc: dict) -> dict:
             ck.fail("store.schema", f"expected lowercase letters, digits and _ (at most 63, not "
                                     f"starting with a digit), got {schema!r}")
         out["schema"] = schema
+    # QGIS only: the id of an authentication configuration (user and password inside QGIS)
+    authcfg = ck.typed(table, "authcfg", (str,), "store", required=False)
+    if authcfg is not None:
+        out["authcfg"] = authcfg
     return out

@@ -65,6 +65,10 @@ VECTOR_TEMPORAL_INSTANT_FROM_FIELD = qgis_enum(
     "QgsVectorLayerTemporalProperties.TemporalMode.ModeFeatureDateTimeInstantFromField")
 TEMPORAL_DAYS = qgis_enum("Qgis.TemporalUnit.Days", "QgsUnitTypes.TemporalUnit.TemporalDays")
 
+# Data sources (the PostGIS store's layers)
+WKB_POINT_Z = qgis_enum("Qgis.WkbType.PointZ", "QgsWkbTypes.Type.PointZ")
+SSL_PREFER = qgis_enum("QgsDataSourceUri.SslMode.SslPrefer", "QgsDataSourceUri.SslPrefer")
+
 
 def field_type(name: str):
     """The field type called ``name`` ("Double", "Int", "LongLong", "QString", "QDateTime"…)

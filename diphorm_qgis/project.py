@@ -4,7 +4,8 @@
 as a hillshade, the map-view raster of the latest period (magnitude ramp), its arrows, the node
 time series (temporal: the temporal controller plays the record), the node grid of the store,
 the ROIs and the RTS targets — each with its DIPHORM style. It needs only a site on which
-``diphorm run`` has written its store and products.
+``diphorm run`` has written its store and products. With a PostGIS store (``[store] url``) the
+node grid and the series are the store's live layers (:mod:`.store_layers`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from qgis.core import (
     QgsVectorLayer,
 )
 
+from .store_layers import store_nodes_layer, store_series_layer
 from .styles import apply_style, set_temporal_instant
 
 __all__ = ["build_site_project", "latest_products"]
@@ -55,9 +57,9 @@ def build_site_project(site_dir, out_path, camera: str | None = None) -> Path:
 
     site_dir = Path(site_dir)
     site = load_site(site_dir, check_files=False)
-    store = site_dir / "diphorm.gpkg"
+    has_store = bool(site.store.get("url")) or (site_dir / "diphorm.gpkg").is_file()
     period = latest_products(site_dir, camera)
-    if not store.is_file() or period is None:
+    if not has_store or period is None:
         raise FileNotFoundError(f"{site_dir} has no store or no products yet: run "
                                 f"`diphorm run {site_dir}` first")
     project = QgsProject()
@@ -79,13 +81,16 @@ def build_site_project(site_dir, out_path, camera: str | None = None) -> Path:
         lyr = QgsVectorLayer(str(arrows), f"arrows {period.name}", "ogr")
         apply_style(lyr, "arrows")
         layers.append(lyr)
+    live = store_series_layer(site, camera)
     series = _first(period, "node_series_*.gpkg")
-    if series is not None:
+    if live is not None and live.isValid():
+        layers.append(live)
+    elif series is not None:
         lyr = QgsVectorLayer(str(series), "node series (temporal)", "ogr")
         apply_style(lyr, "nodes3d")
         set_temporal_instant(lyr, "time_utc")
         layers.append(lyr)
-    nodes = QgsVectorLayer(f"{store}|layername=nodes", "node grid (store)", "ogr")
+    nodes = store_nodes_layer(site)
     if nodes.isValid():
         layers.append(nodes)
     if site.rois:
