@@ -145,6 +145,10 @@ def point_from_ewkb(value) -> tuple | None:
     return (c[0], c[1], c[2] if has_z else None)
 
 
+#: ``VALUES (%s, %s, …)`` of a translated one-row INSERT.
+_ONE_ROW = re.compile(r"\s+VALUES\s*\((?:\s*%s\s*,)*\s*%s\s*\)", re.I)
+
+
 class _Cursor:
     """The part of a DB-API cursor the store uses, over a psycopg2 cursor."""
 
@@ -219,9 +223,19 @@ class PgConnection:
         if not rows:
             return
 
+        many = translate(sql)
+        # an INSERT of one row of placeholders goes as multi-row VALUES (one round trip per
+        # page, not per row); anything else as batches of statements
+        values = _ONE_ROW.search(many) if many.lstrip()[:6].upper() == "INSERT" else None
+
         def go():
             with self._raw.cursor() as cur:
-                self._driver.extras.execute_batch(cur, translate(sql), rows, page_size=500)
+                if values is not None:
+                    self._driver.extras.execute_values(
+                        cur, many[:values.start()] + " VALUES %s" + many[values.end():], rows,
+                        page_size=1000)
+                else:
+                    self._driver.extras.execute_batch(cur, many, rows, page_size=500)
         self._run(go)
 
     def rollback(self) -> None:
