@@ -7,9 +7,10 @@ and the runs. It is a GeoPackage 1.2 that QGIS opens directly (attribute tables 
 layers in the site CRS). A monitoring centre puts it in a shared PostgreSQL + PostGIS database
 instead (``[store] url`` in ``site.toml``; one schema per site, the same tables, columns and
 meanings, the nodes a ``geometry(PointZ, srid)`` column; see :mod:`._postgis` and
-:mod:`._dialect`); :func:`copy_store` moves a record between the two. Every step writes its rows in one :meth:`Store.transaction` after its
-files are complete, so a run killed at any moment leaves the store consistent; the schema is an
-ordered list of :class:`Migration`s applied once each.
+:mod:`._dialect`); :func:`copy_store` moves a record between the two. Every step writes its
+rows in one :meth:`Store.transaction` after its files are complete, so a run killed at any
+moment leaves the store consistent; the schema is an ordered list of :class:`Migration`s
+applied once each.
 
 Times are ISO-8601 UTC text ``YYYY-MM-DDTHH:MM:SSZ`` (:func:`utc_text`); local days
 ``YYYY-MM-DD`` in the site's time zone.
@@ -24,8 +25,14 @@ Example
 """
 
 from ._copy import copy_store
-from ._dialect import (decode_point, point_geometry, register_attributes, register_points,
-                       srs_id_for, update_extent)
+from ._dialect import (
+    decode_point,
+    point_geometry,
+    register_attributes,
+    register_points,
+    srs_id_for,
+    update_extent,
+)
 from ._gpkg import point_blob
 from ._postgis import StoreLostError, check_url, is_postgis_url, schema_for
 from ._schema import MIGRATIONS, Migration, latest_version

@@ -16,8 +16,15 @@ from __future__ import annotations
 
 import sqlite3
 
-from ._dialect import has_table, insert_id, point_geometry, register_attributes, register_points
-from ._dialect import update_extent, upsert
+from ._dialect import (
+    has_table,
+    insert_id,
+    point_geometry,
+    register_attributes,
+    register_points,
+    update_extent,
+    upsert,
+)
 
 __all__ = ["migration_v3"]
 

@@ -10,8 +10,7 @@ import uuid
 import pytest
 
 from diphorm.core.errors import ConfigError, InputError
-from diphorm.core.store import (MIGRATIONS, Migration, Store, copy_store, decode_point,
-                                point_blob)
+from diphorm.core.store import MIGRATIONS, Migration, Store, copy_store, decode_point, point_blob
 from diphorm.core.store._postgis import point_ewkb, scrub, translate
 
 CRS = "EPSG:32633"
