@@ -40,7 +40,8 @@ class IngestPhotosAlgorithm(DiphormAlgorithm):
         self.addOutput(QgsProcessingOutputNumber("SKIPPED", self.tr("Already catalogued")))
         self.addOutput(QgsProcessingOutputNumber("QUARANTINED", self.tr("Quarantined")))
         self.addOutput(QgsProcessingOutputNumber("REFUSED", self.tr("Names refused")))
-        self.addOutput(QgsProcessingOutputString("STORE", self.tr("Site store (GeoPackage)")))
+        self.addOutput(QgsProcessingOutputString(
+            "STORE", self.tr("Site store (GeoPackage, or PostGIS URL and schema)")))
 
     def process(self, parameters, context, feedback):
         from ..core.acquisition import ingest_site
@@ -51,7 +52,7 @@ class IngestPhotosAlgorithm(DiphormAlgorithm):
         site = load_site(self.parameterAsFile(parameters, self.SITE, context))
         with open_site_store(site) as store:
             report = ingest_site(site, store, **self.core_callbacks(feedback))
-            path = str(store.path)
+            path = store.location
         for q in report.quarantined:
             feedback.reportError(self.tr(f"quarantined {q['camera']}/{q['name']}: "
                                          f"{q['reason']}"))

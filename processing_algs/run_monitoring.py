@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from qgis.core import (
     QgsProcessingOutputFile,
     QgsProcessingOutputNumber,
@@ -108,6 +106,8 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
             feedback.reportError(f"{f.get('camera', '')}: {f['reason']}", fatalError=False)
         feedback.pushInfo(f"{s['days']} day(s), {s['pairs']} pair(s) computed in "
                           f"{s['seconds']:.1f} s")
-        return {self.OUTPUT_STORE: str(Path(site.root) / "diphorm.gpkg"),
+        from ..core.store import site_store_location
+
+        return {self.OUTPUT_STORE: site_store_location(site),
                 self.OUTPUT_PAIRS: s["pairs"], self.OUTPUT_DAYS: s["days"],
                 self.OUTPUT_SUMMARY: json.dumps(s, default=str)}
