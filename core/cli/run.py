@@ -49,7 +49,8 @@ def register(subparsers, common) -> None:
             "then for each camera correlate the pairs of selected photos (undistorted, camera "
             "motion removed on the stable anchors), project them on the depth map of the "
             "surface epoch valid at each date, and update the cumulative 3D time series of "
-            "every node in the site's store (diphorm.gpkg). Incremental: what the store holds "
+            "every node in the site's store (diphorm.gpkg, or its PostGIS schema: [store] in "
+            "site.toml, --store). Incremental: what the store holds "
             "is not done again, so a second run does nothing and a killed run is completed by "
             "the next one. Days without a usable photo, failed pairs and warnings are listed "
             "in the summary and in SITE/logs/run.log. Example: diphorm run site/ --json"),
