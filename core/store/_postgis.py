@@ -6,6 +6,7 @@ constructs that differ (DESIGN §8):
 
 * placeholders ``?`` → ``%s`` (a literal ``%`` → ``%%``);
 * ``INSERT OR IGNORE INTO …`` → ``INSERT INTO … ON CONFLICT DO NOTHING``;
+* a NaN parameter → NULL (what SQLite stores for it);
 * in ``CREATE TABLE``: ``INTEGER PRIMARY KEY`` → an identity column (SQLite's rowid alias),
   ``REAL`` → ``DOUBLE PRECISION`` (SQLite's REAL is 8 bytes, PostgreSQL's 4) and a ``POINT``
   column → ``geometry`` (typed ``PointZ`` with the site SRID when it is registered).
@@ -145,6 +146,11 @@ def point_from_ewkb(value) -> tuple | None:
     return (c[0], c[1], c[2] if has_z else None)
 
 
+def _values(params) -> tuple:
+    """Statement parameters as SQLite binds them: NaN is NULL (PostgreSQL would keep NaN)."""
+    return tuple(None if isinstance(v, float) and v != v else v for v in params)
+
+
 #: ``VALUES (%s, %s, …)`` of a translated one-row INSERT.
 _ONE_ROW = re.compile(r"\s+VALUES\s*\((?:\s*%s\s*,)*\s*%s\s*\)", re.I)
 
@@ -214,12 +220,12 @@ class PgConnection:
     def execute(self, sql: str, params=()) -> _Cursor:
         def go():
             cur = self._raw.cursor(cursor_factory=self._driver.extras.DictCursor)
-            cur.execute(translate(sql), tuple(params))
+            cur.execute(translate(sql), _values(params))
             return _Cursor(cur)
         return self._run(go)
 
     def executemany(self, sql: str, seq) -> None:
-        rows = [tuple(r) for r in seq]
+        rows = [_values(r) for r in seq]
         if not rows:
             return
 

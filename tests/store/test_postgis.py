@@ -116,6 +116,10 @@ def test_dialect_of_the_stage_functions(pg_store):
     assert decode_point(got[0]["geom"]) == tuple(xyz[0])
     assert got[1]["wkt"] == "POINT Z EMPTY" and got[1]["x"] is None
     assert ms.node_positions(pg_store, "cam1", "e0")[0].tolist() == xyz[0]
+    # a NaN parameter is stored as NULL, as SQLite stores it (never PostgreSQL's 'NaN')
+    with pg_store.transaction() as conn:
+        conn.execute("UPDATE nodes SET theta_deg = ? WHERE node_id = 0", (math.nan,))
+    assert pg_store.query("SELECT theta_deg FROM nodes WHERE node_id = 0")[0][0] is None
 
 
 def test_translate_and_points():
