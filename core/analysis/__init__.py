@@ -14,6 +14,7 @@ from ._collapse import (
     locate_collapse,
     nodes_in_collapse,
     ssim_map,
+    usable_for_collapse,
 )
 from ._roi import (
     ROI_STAT_COLUMNS,
@@ -57,6 +58,7 @@ from ._warning import (
 __all__ = [
     "CollapseEvent",
     "detect_collapses",
+    "usable_for_collapse",
     "locate_collapse",
     "nodes_in_collapse",
     "ssim_map",

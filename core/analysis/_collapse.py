@@ -2,28 +2,41 @@
 scene (as the companion study of the same landslide, Remote Sensing 2024, 16, 3233, did with a
 structural-similarity drop).
 
-Each photo is compared with the per-pixel median of the ``history`` photos before it, after
-three steps that make the comparison blind to light and weather: a reduction to about
-``work_width`` px (camera shake and the slow motion of the slope become sub-pixel), a local
-contrast normalisation (``(I − local mean) / local std``, so exposure and haze cancel), and a
-global translation measured by phase correlation. The structural similarity (SSIM) of the two
-normalised images is computed per pixel; its *drop* is the photo's median SSIM minus the local
-SSIM, smoothed, so that rain or fog lowering the whole image does not count. The first
-``learn`` photos only teach each pixel its usual drop (moving shadows, vegetation, the motion
-itself): afterwards a pixel is changed when its drop exceeds both ``drop_min`` and the 90th
-percentile of its own past drops plus ``margin``. The largest changed region of at least
-``min_area_fraction`` of the image that is still changed in the next ``confirm`` photos
-(against the same reference: a passing person or a drop on the lens is not a collapse) is the
-event; its time bracket is (last photo before, first photo showing it). After an event the
-reference and the learning restart from the new scene. Flat areas (sky, water) are not
-watched. Pixel coordinates: ``(x, y) = (col, row)`` of the images given (undistorted images of
-the camera for :func:`locate_collapse`), pixel centre (0, 0).
+Photos rated down for a passing state of the scene (snow, fog, haze, rain, shadow, glare, an
+obstruction, darkness: the quality stage's reason) are skipped: never a reference, never an
+event. Each remaining photo is compared with the per-pixel median of the ``history`` compared
+photos before it, after a reduction to about ``work_width`` px (camera shake and the slow
+motion of the slope become sub-pixel), on two channels blind to light and weather:
 
-Measured on the small synthetic site (benchmarks/collapse_sample_site.py, photos rated ≥ 3,
-the AOI watched): the collapse is found in the first usable photo after it, at its place
-(IoU 0.37 with the true scar), with three false events in 50 photos (one where the weather
-turned from clear to overcast). An experimental detector: treat an event as a prompt to look
-at the photos.
+* **structure** — the structural similarity (SSIM) of the contrast-normalised images
+  (``(I − local mean) / local std``, so exposure and haze cancel, aligned by phase
+  correlation); its *drop* is the photo's median SSIM minus the local SSIM, so rain or fog
+  lowering the whole photo does not count;
+* **colour** (colour photos) — the change of the log-chromaticity ``(log R/G, log B/G)``
+  minus its median over the photo: a change of light intensity or a colour cast cancels, bare
+  soil where vegetation was does not. In colour, a change of structure counts only where the
+  colour changed too (at least half its threshold): new light on the same stones changes
+  their shadows, not their colour.
+
+The first ``learn`` comparisons only teach each pixel its usual change (shadows, vegetation,
+the motion itself), which raises its thresholds. The largest compact changed region (between
+``min_area_fraction`` and ``max_area_fraction`` of the watched area, area / convex hull ≥
+``min_solidity``) becomes an event only if each of the next ``confirm`` compared photos shows
+(1) the region still changed against the old reference (≥ 50 %), (2) the region nearer the
+event's photo than the old scene (a new lasting state: melting snow patches change from day
+to day) and (3) the rest of the scene as before (≤ 2 % of it changed). Its time bracket is
+(last compared photo before, first photo showing it). After an event the reference restarts
+from the new scene; the pixels' usual changes are kept. Pixel coordinates: ``(x, y) = (col,
+row)`` of the images given (undistorted images of the camera for :func:`locate_collapse`),
+pixel centre (0, 0).
+
+Measured (benchmarks/collapse_run_sites.py, the run's selected photos and ratings, AOI
+watched): the generated collapse is found in the first compared photo after it on the bundled
+medium site (IoU 0.72 with the true scar) and on the small sites of seeds 0, 1, 2 (IoU 0.54,
+0.37, 0.51), with no false event; given every photo of the record (snow, fog, rain and
+shadow included) with its rating, the same (IoU 0.73, 0.52, 0.35, 0.46), no false event.
+Without any rating the comparison alone is not enough (one false event, collapses missed):
+keep the quality stage in front of it.
 """
 
 from __future__ import annotations
@@ -34,8 +47,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["CollapseEvent", "change_map", "detect_collapses", "locate_collapse",
-           "nodes_in_collapse", "ssim_map"]
+__all__ = ["TRANSIENT_REASONS", "CollapseEvent", "change_map", "detect_collapses",
+           "locate_collapse", "nodes_in_collapse", "ssim_map", "usable_for_collapse"]
 
 
 def ssim_map(a: np.ndarray, b: np.ndarray, sigma: float = 1.5, data_range: float = 8.0
@@ -61,6 +74,12 @@ def ssim_map(a: np.ndarray, b: np.ndarray, sigma: float = 1.5, data_range: float
     return ((2 * ma * mb + c1) * (2 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2))
 
 
+#: Quality reasons (core/quality) of a passing state of the scene: such a photo is neither a
+#: reference nor an event (snow melts, fog lifts, a shadow moves on).
+TRANSIENT_REASONS = frozenset({"snow", "fog", "haze", "rain", "shadow", "glare", "obstruction",
+                               "darkness"})
+
+
 def _grey(img: np.ndarray) -> np.ndarray:
     a = np.asarray(img)
     if a.ndim == 3:
@@ -68,19 +87,39 @@ def _grey(img: np.ndarray) -> np.ndarray:
     return a.astype(np.float64)
 
 
-def _normalise(img: np.ndarray, factor: int, sigma: float) -> tuple[np.ndarray, np.ndarray]:
-    """Reduced, contrast-normalised image and its relative local contrast (std / median)."""
+def _features(img: np.ndarray, factor: int, sigma: float = 2.0) -> dict:
+    """The reduced photo's comparison features.
+
+    ``norm``: the contrast-normalised grey ``(I − local mean) / local std`` (exposure and haze
+    cancel); ``texture``: its local contrast relative to the photo's median (sky, water and
+    snow fields have none); ``chroma`` (colour photos only): the log-chromaticity
+    ``(log R/G, log B/G)`` minus its median over the photo, so a uniform change of light
+    intensity or colour (exposure, overcast, a colour cast) cancels and a change of the
+    material's colour (vegetation → bare soil) stays.
+    """
     import cv2
     from scipy.ndimage import gaussian_filter
 
-    g = _grey(img)
+    a = np.asarray(img)
+    h, w = a.shape[:2]
+    size = (max(1, w // factor), max(1, h // factor))
+    g = _grey(a)
     if factor > 1:
-        h, w = g.shape
-        g = cv2.resize(g, (w // factor, h // factor), interpolation=cv2.INTER_AREA)
+        g = cv2.resize(g, size, interpolation=cv2.INTER_AREA)
     m = gaussian_filter(g, sigma)
     s = np.sqrt(np.maximum(gaussian_filter(g * g, sigma) - m * m, 0.0))
     med = max(float(np.median(s)), 1e-6)
-    return (g - m) / (s + 0.05 * med + 1e-6), s / med
+    out = {"norm": ((g - m) / (s + 0.05 * med + 1e-6)).astype(np.float32),
+           "texture": (s / med).astype(np.float32)}
+    if a.ndim == 3 and a.shape[2] >= 3:
+        c = a[..., :3].astype(np.float64)
+        if factor > 1:
+            c = cv2.resize(c, size, interpolation=cv2.INTER_AREA)
+        c = c + 1.0                                       # log of dark pixels stays finite
+        lc = np.stack([np.log(c[..., 2] / c[..., 1]), np.log(c[..., 0] / c[..., 1])], -1)
+        lc -= np.median(lc.reshape(-1, 2), axis=0)
+        out["chroma"] = gaussian_filter(lc, (1.0, 1.0, 0.0)).astype(np.float32)
+    return out
 
 
 def _align(ref: np.ndarray, img: np.ndarray) -> np.ndarray:
@@ -96,17 +135,24 @@ def _align(ref: np.ndarray, img: np.ndarray) -> np.ndarray:
         np.float64)
 
 
-def change_map(current: np.ndarray, reference: np.ndarray, smooth: float = 2.0,
+def change_map(current: np.ndarray, reference: np.ndarray, smooth: float = 1.0,
                valid: np.ndarray | None = None) -> np.ndarray:
-    """SSIM drop of two normalised, reduced images: ``median(SSIM) − SSIM``, smoothed."""
+    """SSIM drop of two normalised, reduced images: ``median(SSIM) − SSIM``, smoothed (so rain
+    or fog lowering the whole photo's similarity does not count)."""
     from scipy.ndimage import gaussian_filter
 
     s = ssim_map(_align(reference, current), reference)
-    med = float(np.median(s if valid is None else s[valid]))
+    med = float(np.median(s if valid is None or not valid.any() else s[valid]))
     d = gaussian_filter(med - s, smooth)
     if valid is not None:
         d = np.where(valid, d, 0.0)
     return d
+
+
+def _chroma_change(current: np.ndarray, reference: np.ndarray,
+                   valid: np.ndarray | None) -> np.ndarray:
+    d = np.linalg.norm(current.astype(np.float64) - reference, axis=-1)
+    return d if valid is None else np.where(valid, d, 0.0)
 
 
 @dataclass
@@ -116,9 +162,9 @@ class CollapseEvent:
     Attributes
     ----------
     index : int
-        Index of the first photo showing it.
+        Index (in the sequence given) of the first photo showing it.
     time_before_utc, time_after_utc :
-        Time bracket: the last photo without it, the first photo with it (as given).
+        Time bracket: the last compared photo without it, the first photo with it (as given).
     area_px : int
         Area of the changed region in pixels of the given images.
     area_fraction : float
@@ -128,13 +174,16 @@ class CollapseEvent:
     centroid : (x, y)
         Region centroid, px.
     drop : float
-        Mean SSIM drop in the region.
+        Mean change score in the region, in units of the pixels' own thresholds (1 = just
+        changed).
     confirmed_by : int
-        Later photos that still show the change.
+        Later photos that still show the change (and the rest of the scene as before).
     mask : ndarray bool
         The region at the images' resolution.
     world : dict
         Filled by :func:`locate_collapse`.
+    photo : str
+        Name of the first photo showing it (filled by the caller that knows the names).
     """
 
     index: int
@@ -148,12 +197,14 @@ class CollapseEvent:
     confirmed_by: int
     mask: np.ndarray = field(repr=False)
     world: dict = field(default_factory=dict)
+    photo: str = ""
 
     def to_dict(self) -> dict:
         def iso(t):
             return t.strftime("%Y-%m-%dT%H:%M:%SZ") if hasattr(t, "strftime") else str(t)
 
-        return {"index": self.index, "time_before_utc": iso(self.time_before_utc),
+        return {"index": self.index, "photo": self.photo,
+                "time_before_utc": iso(self.time_before_utc),
                 "time_after_utc": iso(self.time_after_utc), "area_px": self.area_px,
                 "area_fraction": round(self.area_fraction, 5),
                 "bbox_px": [int(v) for v in self.bbox],
@@ -164,90 +215,102 @@ class CollapseEvent:
                            "needed from this date"}
 
 
-#: The reference photos are chosen among the last LOOKBACK × history photos.
-LOOKBACK = 8
-
-
-def _seconds_of_day(t) -> float:
-    if hasattr(t, "hour"):
-        return t.hour * 3600.0 + t.minute * 60.0 + t.second
-    return 0.0
-
-
-def _reference(i, start, secs, history, norm, texture_min, valid, before=None,
-               same_time_of_day=False):
-    """Median of the previous photos of the scene taken nearest in time of day (the same
-    light and shadows), and the textured pixels to watch; (None, None) if < 2 photos."""
-    end = i if before is None else before
-    cand = np.arange(max(start, end - LOOKBACK * history), end)
-    if cand.size < 2:
-        return None, None
-    dt_day = np.abs(secs[cand] - secs[i])
-    dt_day = np.minimum(dt_day, 86400.0 - dt_day)
-    if same_time_of_day:
-        # nearest time of day first, then the most recent
-        order = np.lexsort((-cand, np.round(dt_day / 1800.0)))
-        pick = sorted(cand[order[:history]])
-    else:
-        pick = list(cand[-history:])
-    refs = [norm(k) for k in pick]
-    ref = np.median(np.stack([r[0] for r in refs]), axis=0)
-    # only textured parts of the scene: in a flat sky the normalisation amplifies noise
-    watch = np.median(np.stack([r[1] for r in refs]), axis=0) > texture_min
-    if valid is not None:
-        watch &= valid
-    return ref, watch
-
-
-def _regions(drop: np.ndarray, drop_min: float, min_px: int):
+def _regions(changed: np.ndarray, min_px: int, max_px: int, min_solidity: float) -> list:
+    """Connected changed regions of ``min_px``–``max_px`` pixels and compact enough
+    (area / convex-hull area ≥ ``min_solidity``), largest first."""
     import cv2
 
-    m = (drop > drop_min).astype(np.uint8)
-    m = cv2.morphologyEx(m, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    m = cv2.morphologyEx(changed.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    m = cv2.morphologyEx(m, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
     n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
     out = []
     for k in range(1, n):
-        if stats[k, cv2.CC_STAT_AREA] >= min_px:
-            out.append(lab == k)
+        area = int(stats[k, cv2.CC_STAT_AREA])
+        if not (min_px <= area <= max_px):
+            continue
+        reg = lab == k
+        ys, xs = np.nonzero(reg)
+        hull = cv2.convexHull(np.stack([xs, ys], -1).astype(np.int32))
+        if area / max(1.0, cv2.contourArea(hull) + 0.5 * cv2.arcLength(hull, True) + 1) \
+                >= min_solidity:
+            out.append(reg)
     out.sort(key=lambda r: -int(r.sum()))
     return out
 
 
+def usable_for_collapse(ratings=None, reasons=None, n: int | None = None,
+                        min_rating: int = 3) -> np.ndarray:
+    """Which photos the detector compares: rated ≥ ``min_rating`` (when ratings are given)
+    and not rated down for a passing state (:data:`TRANSIENT_REASONS`, when reasons are
+    given; a photo rated 5 is kept whatever its reason). ``None`` entries count as usable."""
+    lengths = {len(x) for x in (ratings, reasons) if x is not None}
+    if n is not None:
+        lengths.add(n)
+    if len(lengths) > 1:
+        raise ValueError(f"ratings, reasons and images differ in length: {sorted(lengths)}")
+    size = lengths.pop() if lengths else 0
+    ok = np.ones(size, bool)
+    for k in range(size):
+        r = None if ratings is None else ratings[k]
+        why = None if reasons is None else reasons[k]
+        if r is not None and int(r) < min_rating:
+            ok[k] = False
+        elif why is not None and str(why).lower() in TRANSIENT_REASONS and \
+                (r is None or int(r) < 5):
+            ok[k] = False
+    return ok
+
+
 def detect_collapses(images: Sequence, times: Sequence, history: int = 3,
-                     drop_min: float = 0.25, min_area_fraction: float = 0.002,
-                     confirm: int = 2, work_width: int = 100, valid: np.ndarray | None = None,
-                     texture_min: float = 0.3, margin: float = 0.2, learn: int = 6,
-                     progress: Callable[[float], None] | None = None) -> list[CollapseEvent]:
-    """Find sudden local lasting changes in a photo sequence (see the module docstring).
+                     drop_min: float = 0.35, chroma_min: float = 0.10,
+                     min_area_fraction: float = 0.002, max_area_fraction: float = 0.25,
+                     min_solidity: float = 0.5, confirm: int = 2, work_width: int = 400,
+                     valid: np.ndarray | None = None, texture_min: float = 0.3,
+                     margin: float = 0.2, learn: int = 4, ratings=None, reasons=None,
+                     min_rating: int = 3, progress: Callable[[float], None] | None = None
+                     ) -> list[CollapseEvent]:
+    """Find sudden, local, lasting changes in a photo sequence (see the module docstring).
 
     Parameters
     ----------
     images : sequence of ndarray or of callables returning one
-        Photos of one camera, in time order, same size (grey or BGR); undistorted and
-        stabilised ones are best (those of the monitoring run). Callables are loaded lazily.
+        Photos of one camera, in time order, same size (grey or BGR; colour adds the
+        chromaticity channel); undistorted and stabilised ones are best (those of the
+        monitoring run). Callables are loaded lazily.
     times : sequence
         Their times (aware datetimes, UTC).
+    ratings, reasons : sequences, optional
+        Their quality ratings (1–5) and reasons (core/quality): photos rated below
+        ``min_rating`` or rated down for snow, fog, rain, shadow, glare, an obstruction or
+        darkness (:func:`usable_for_collapse`) are skipped — never a reference, never an event.
     history : int
-        Most recent photos in the reference median (at least 2).
+        Most recent compared photos in the reference median (at least 2).
     learn : int
-        Photos compared only to learn each pixel's usual change before events are reported.
-    drop_min : float
-        SSIM drop of a changed pixel.
-    min_area_fraction : float
-        Smallest event, as a fraction of the image.
+        Photos compared only to learn each pixel's usual change (light, vegetation, the slow
+        motion itself) before events are reported (at least 3).
+    drop_min, chroma_min : float
+        Smallest SSIM drop and log-chromaticity change of a changed pixel; a pixel's own past
+        changes raise its threshold (``margin`` above the 90th percentile of its SSIM drops,
+        1.5 × that of its chromaticity changes + 0.03).
+    min_area_fraction, max_area_fraction : float
+        Smallest and largest event, as fractions of the watched area (larger is weather or
+        light, not a collapse).
+    min_solidity : float
+        Smallest region area / convex-hull area (a collapse scar is compact; melting snow
+        patches and moving shadows are ragged).
     confirm : int
-        Later photos that must still show the region (its overlap with their change mask
-        ≥ 50 %); an event in the last ``confirm`` photos is not reported.
+        Later compared photos that must confirm the event: the region still changed against
+        the reference before it (≥ 50 % of its pixels), the region as in the first photo
+        showing it (≤ 25 % changed against it: a new lasting state, not an evolving one), and
+        the rest of the scene back to its usual state (≤ 2 % of the watched pixels outside
+        the region changed). An event in the last ``confirm`` compared photos is not reported.
     work_width : int
         Width the comparison works at (px).
     valid : ndarray bool, optional
         Area to watch (e.g. the AOI mask), at the images' resolution.
-    margin : float
-        Once three photos have been compared, a pixel counts as changed only when its drop
-        exceeds the 90th percentile of its own past drops by ``margin`` (and ``drop_min``).
     texture_min : float
-        Local contrast (relative to the image's median) below which a pixel is not watched
-        (sky, water, snow fields: no structure to compare).
+        Local contrast (relative to the photo's median) below which a pixel's structure is not
+        compared (sky, water, snow fields).
 
     Returns
     -------
@@ -260,93 +323,139 @@ def detect_collapses(images: Sequence, times: Sequence, history: int = 3,
         raise ValueError(f"{n} images but {len(times)} times")
     if history < 2:
         raise ValueError(f"history must be ≥ 2, got {history}")
+    if learn < 3:
+        raise ValueError(f"learn must be ≥ 3, got {learn}")
+    if not 0 < min_area_fraction < max_area_fraction <= 1:
+        raise ValueError(f"need 0 < min_area_fraction < max_area_fraction ≤ 1, got "
+                         f"{min_area_fraction}, {max_area_fraction}")
+    if confirm < 1:
+        raise ValueError(f"confirm must be ≥ 1, got {confirm}")
+    use = np.flatnonzero(usable_for_collapse(ratings, reasons, n, min_rating))
     progress = progress or (lambda p: None)
     cache: dict = {}
     shape = None
     factor = 1
 
-    def norm(i):
+    def feat(i):
         nonlocal shape, factor
         if i not in cache:
-            img = images[i]() if callable(images[i]) else images[i]
+            img = np.asarray(images[i]() if callable(images[i]) else images[i])
             if shape is None:
-                shape = np.asarray(img).shape[:2]
+                shape = img.shape[:2]
                 factor = max(1, int(round(shape[1] / work_width)))
-            elif np.asarray(img).shape[:2] != shape:
-                raise ValueError(f"image {i} is {np.asarray(img).shape[:2]}, not {shape}")
-            a, b = _normalise(img, factor, sigma=4.0)
-            cache[i] = (a.astype(np.float32), b.astype(np.float32))
-            for k in [k for k in cache if k < i - LOOKBACK * history - 1]:
-                del cache[k]
+            elif img.shape[:2] != shape:
+                raise ValueError(f"image {i} is {img.shape[:2]}, not {shape}")
+            cache[i] = _features(img, factor)
         return cache[i]
 
-    norm(0)
-    small_valid = None
+    if use.size < history + learn + confirm + 1:
+        progress(100.0)
+        return []
+    f0 = feat(use[0])
+    small_shape = f0["norm"].shape
+    small_valid = np.ones(small_shape, bool)
     if valid is not None:
         v = np.asarray(valid, bool)
         if v.shape != shape:
             raise ValueError(f"valid mask is {v.shape}, images {shape}")
-        small_valid = cv2.resize(v.astype(np.uint8), (cache[0][0].shape[1],
-                                                      cache[0][0].shape[0]),
+        small_valid = cv2.resize(v.astype(np.uint8), (small_shape[1], small_shape[0]),
                                  interpolation=cv2.INTER_NEAREST).astype(bool)
+    n_watch = max(1, int(small_valid.sum()))
+    min_px = max(4, int(min_area_fraction * n_watch))
+    max_px = int(max_area_fraction * n_watch)
+
+    def reference(ks):
+        fs = [feat(use[k]) for k in ks]
+        ref = {"norm": np.median(np.stack([f["norm"] for f in fs]), axis=0),
+               "watch": small_valid & (np.median(np.stack([f["texture"] for f in fs]),
+                                                 axis=0) > texture_min)}
+        if all("chroma" in f for f in fs):
+            ref["chroma"] = np.median(np.stack([f["chroma"] for f in fs]), axis=0)
+        return ref
+
+    def scores(k, ref):
+        """(SSIM drop, chromaticity change) of compared photo k against a reference."""
+        f = feat(use[k])
+        d = change_map(f["norm"], ref["norm"], valid=ref["watch"])
+        c = _chroma_change(f["chroma"], ref["chroma"], small_valid) \
+            if "chroma" in f and "chroma" in ref else None
+        return d, c
+
+    def excess(d, c, thr):
+        """The change in units of each pixel's threshold (> 1: changed)."""
+        e = d / thr[0]
+        if c is not None and thr[1] is not None:
+            # in colour, a change of structure counts where the colour changed too (at least
+            # half its threshold): a new light on the same stones changes their shadows only
+            e = np.maximum(c / thr[1], np.minimum(e, 2.0 * c / thr[1]))
+        return e
+
+    past_d: list = []
+    past_c: list = []
     events = []
-    secs = np.array([_seconds_of_day(t) for t in times])
-    start = 0                                    # first photo of the current scene
-    past_drops: list = []                        # drop maps of photos without an event
-    i = start + 2
-    while i < n:
-        progress(100.0 * i / n)
-        ref, watch = _reference(i, start, secs, history, norm, texture_min, small_valid)
-        if ref is None:
-            i += 1
+    start = 0                          # first compared photo (index into use) of the scene
+    k = start + history
+    while k < use.size:
+        progress(100.0 * k / use.size)
+        ref = reference(range(max(start, k - history), k))
+        d, c = scores(k, ref)
+        if len(past_d) < learn:
+            past_d.append(d)
+            if c is not None:
+                past_c.append(c)
+            k += 1
             continue
-        d = change_map(norm(i)[0], ref, valid=watch)
-        # a pixel's own variability (moving shadows, vegetation) raises its threshold
-        thr = drop_min
-        if len(past_drops) < learn:
-            # learning each pixel's usual change (light, vegetation, the slow motion itself)
-            past_drops.append(d)
-            i += 1
-            continue
-        if len(past_drops) >= 3:
-            thr = np.maximum(drop_min, np.percentile(np.stack(past_drops[-3 * history:]), 90,
-                                                     axis=0) + margin)
-        excess = d - thr + drop_min
-        min_px = max(4, int(min_area_fraction * d.size))
-        regions = _regions(excess, drop_min, min_px)
+        recent = slice(-3 * history - 3, None)
+        thr_d = np.maximum(drop_min, np.percentile(np.stack(past_d[recent]), 90, axis=0)
+                           + margin)
+        thr_c = None
+        if c is not None and len(past_c) >= 3:
+            thr_c = np.maximum(chroma_min, 1.5 * np.percentile(np.stack(past_c[recent]), 90,
+                                                                axis=0) + 0.03)
+        thr = (thr_d, thr_c)
+        e = excess(d, c, thr)
+        changed = (e > 1.0) & small_valid
         found = None
-        for reg in regions[:3]:
-            later = range(i + 1, min(n, i + 1 + confirm))
-            if len(later) < confirm:
-                break
-            ok = 0
-            for j in later:
-                rj, wj = _reference(j, start, secs, history, norm, texture_min, small_valid,
-                                    before=i)
-                dj = change_map(norm(j)[0], rj, valid=wj)
-                tj = thr if np.isscalar(thr) else thr[reg]
-                if (dj[reg] > tj).mean() >= 0.5:
-                    ok += 1
-            if ok == confirm:
-                found = (reg, ok, float(d[reg].mean()))
-                break
+        later = list(range(k + 1, min(use.size, k + 1 + confirm)))
+        if len(later) == confirm:
+            for reg in _regions(changed, min_px, max_px, min_solidity)[:3]:
+                new = reference([k])               # the scene as the event left it
+                ring = cv2.dilate(reg.astype(np.uint8), np.ones((7, 7), np.uint8)) > 0
+                rest = small_valid & ~ring
+                ok = 0
+                for j in later:
+                    ej = excess(*scores(j, ref), thr)
+                    persists = (ej[reg] > 1.0).mean() >= 0.5
+                    # nearer the event's photo than the old scene: a new lasting state
+                    settled = np.median(excess(*scores(j, new), thr)[reg]) <= \
+                        0.5 * np.median(ej[reg])
+                    normal = (ej[rest] > 1.0).mean() <= 0.02
+                    ok += bool(persists and settled and normal)
+                if ok == confirm:
+                    found = (reg, ok, float(e[reg].mean()))
+                    break
         if found is not None:
-            reg, ok, mean_drop = found
+            reg, ok, mean_e = found
             full = cv2.resize(reg.astype(np.uint8), (shape[1], shape[0]),
                               interpolation=cv2.INTER_NEAREST).astype(bool)
             ys, xs = np.nonzero(full)
+            i = int(use[k])
             events.append(CollapseEvent(
-                index=i, time_before_utc=times[i - 1], time_after_utc=times[i],
+                index=i, time_before_utc=times[int(use[k - 1])], time_after_utc=times[i],
                 area_px=int(full.sum()), area_fraction=float(full.mean()),
                 bbox=(int(xs.min()), int(ys.min()), int(xs.max()), int(ys.max())),
-                centroid=(float(xs.mean()), float(ys.mean())), drop=mean_drop,
+                centroid=(float(xs.mean()), float(ys.mean())), drop=mean_e,
                 confirmed_by=ok, mask=full))
-            start = i                            # the new scene is the new reference
-            past_drops = []
-            i = start + 2
+            # the new scene is the new reference; each pixel's usual change is kept
+            start = k
+            k = start + history
             continue
-        past_drops.append(d)
-        i += 1
+        past_d.append(d)
+        if c is not None:
+            past_c.append(c)
+        for old in [i for i in cache if i < use[max(start, k - history)]]:
+            del cache[old]
+        k += 1
     progress(100.0)
     return events
 

@@ -23,7 +23,8 @@ import numpy as np
 
 from ..errors import ConfigError, DiphormError
 
-__all__ = ["warning_thresholds", "update_warnings", "detect_camera_collapses"]
+__all__ = ["warning_thresholds", "update_warnings", "camera_collapse_events",
+           "detect_camera_collapses"]
 
 log = logging.getLogger("diphorm.run")
 
@@ -81,37 +82,73 @@ def update_warnings(site, store, cam_id: str, report) -> None:
                 "acceleration_mm_d2", "forecast")})
 
 
-def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int = 40) -> None:
-    """Collapses in a camera's last ``last`` selected photos (undistorted), recorded once."""
-    from ..analysis import detect_collapses, locate_collapse, nodes_in_collapse
+def camera_collapse_events(site, store, cam_id: str, photos, last: int = 40,
+                           use_ratings: bool = True, all_photos: bool = False) -> list:
+    """Collapses in a camera's last ``last`` selected photos (undistorted), located on the map
+    when the depth map of the surface before them is at hand; nothing is written.
+
+    ``photos``: the camera's :class:`SelectedPhoto` list in time order. Only photos that
+    correlated in at least one pair are compared (a corrupt or knocked photo is not a
+    collapse), each with its quality rating and reason from the store (a photo rated for snow,
+    fog or rain is a passing state of the scene, never a reference nor an event).
+    ``all_photos`` compares the photos given whether they correlated or not, and
+    ``use_ratings=False`` without their ratings (benchmarks/collapse_run_sites.py).
+    """
+    from ..analysis import detect_collapses, locate_collapse
     from ..camera import Camera, undistort_image
-    from ..io.alerts import notify_alert
     from ..io.images import read_image
+    from ..store import _acquisition as acq
     from ..store import _monitoring as ms
 
-    # only photos that correlated in at least one pair (a corrupt or knocked photo is not a
-    # collapse)
-    used = {r["ref_image"] for r in ms.pair_motions(store, cam_id)} | \
-        {r["later_image"] for r in ms.pair_motions(store, cam_id)}
-    photos = [p for p in photos if p.image in used]
+    motions = ms.pair_motions(store, cam_id)
+    used = {r["ref_image"] for r in motions} | {r["later_image"] for r in motions}
+    if not all_photos:
+        photos = [p for p in photos if p.image in used]
     if len(photos) < 6:
-        return
+        return []
     cam = site.camera(cam_id)
     camera = Camera.load(cam.file)
     cache = site.root / "cache"
     seq = photos[-last:]
+    rated = {r["name"]: r for r in acq.rated_images(store, cam_id)}
 
     def loader(p):
-        return lambda: undistort_image(read_image(p.path, grey=True), camera, cache_dir=cache)
+        return lambda: undistort_image(read_image(p.path, grey=False), camera, cache_dir=cache)
 
     valid = None
     if "aoi" in cam.masks:
         from ._unit import _mask
 
         valid = _mask(cam.masks["aoi"], cam.mask_space, camera, cache)
+    ratings = [(rated.get(p.image) or {}).get("rating") for p in seq]
+    reasons = [(rated.get(p.image) or {}).get("rating_reason") for p in seq]
+    events = detect_collapses([loader(p) for p in seq], [p.time_utc for p in seq],
+                              valid=valid, ratings=ratings if use_ratings else None,
+                              reasons=reasons if use_ratings else None)
+    for ev in events:
+        ev.photo = seq[ev.index].image
+        epoch = site.surface_at(ev.time_before_utc)
+        try:
+            from ..io.depthmap_io import cached_depth_map
+
+            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs)
+        except Exception as exc:  # noqa: BLE001 - a location is a bonus, the event is not
+            log.warning("collapse of %s not located on the map: %s", cam_id, exc)
+            continue
+        if dm.xyz.shape[:2] == ev.mask.shape:
+            locate_collapse(ev, dm.xyz)
+    return events
+
+
+def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int = 40) -> None:
+    """Collapses in a camera's last ``last`` selected photos, recorded once (see
+    :func:`camera_collapse_events`): the event, its nodes flagged, an alarm."""
+    from ..analysis import nodes_in_collapse
+    from ..io.alerts import notify_alert
+    from ..store import _monitoring as ms
+
     try:
-        events = detect_collapses([loader(p) for p in seq], [p.time_utc for p in seq],
-                                  valid=valid)
+        events = camera_collapse_events(site, store, cam_id, photos, last)
     except DiphormError as exc:
         report.warnings.append({"camera": cam_id, "warning": f"collapse detection skipped: "
                                 f"{str(exc).splitlines()[0]}"})
@@ -122,17 +159,6 @@ def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int 
 
     _, nodes = _frames(store, cam_id)
     for ev in events:
-        epoch = site.surface_at(ev.time_before_utc)
-        depth = None
-        try:
-            from ..io.depthmap_io import cached_depth_map
-
-            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs)
-            depth = dm.xyz
-        except Exception as exc:  # noqa: BLE001 - a location is a bonus, the event is not
-            log.warning("collapse of %s not located on the map: %s", cam_id, exc)
-        if depth is not None and depth.shape[:2] == ev.mask.shape:
-            locate_collapse(ev, depth)
         ids = nodes_in_collapse(ev, nodes) if len(nodes) else np.zeros(0, int)
         d = ev.to_dict()
         if not ms.write_collapse(store, cam_id, d, ids):
