@@ -34,14 +34,16 @@ def _utc(s):
     return dt.datetime.strptime(s, "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=dt.timezone.utc)
 
 
-def true_scar(site_root: Path) -> np.ndarray:
-    """Pixels (undistorted grid) where the collapse lowered the surface by more than 0.5 m."""
+def true_scar(site_root: Path, with_xyz: bool = False):
+    """Pixels (undistorted grid) where the collapse lowered the surface by more than 0.5 m
+    (and epoch 0's XYZ per pixel, (H, W, 3), with ``with_xyz``)."""
     from diphorm.core.io.rasters import read_raster
 
     e0, _ = read_raster(site_root / "truth/depth/e0/xyz.tif")
     e1, _ = read_raster(site_root / "truth/depth/e1/xyz.tif")
     with np.errstate(invalid="ignore"):
-        return np.nan_to_num(np.linalg.norm(e1 - e0, axis=0), nan=0.0) > 0.5
+        scar = np.nan_to_num(np.linalg.norm(e1 - e0, axis=0), nan=0.0) > 0.5
+    return (scar, np.moveaxis(e0, 0, -1).astype(np.float64)) if with_xyz else scar
 
 
 def site_events(root: Path, photos_kind: str = "selected") -> dict:
@@ -55,8 +57,13 @@ def site_events(root: Path, photos_kind: str = "selected") -> dict:
     site = load_site(root)
     truth = json.loads((root / "truth/site_truth.json").read_text())
     tc = _utc(truth["collapse_utc"]) if truth.get("collapse_utc") else None
-    scar = true_scar(root)
-    out = {"site": root.name, "photos_given": photos_kind,
+    from diphorm.core.analysis import CollapseEvent, locate_collapse
+
+    scar, xyz = true_scar(root, with_xyz=True)
+    true_world = locate_collapse(CollapseEvent(0, None, None, 0, 0.0, (0, 0, 0, 0), (0, 0), 0.0,
+                                               0, scar), xyz)
+    out = {"site": root.name, "true_area_m2": true_world.get("area_m2"),
+           "photos_given": photos_kind,
            "collapse_utc": truth.get("collapse_utc"),
            "scar_px": int(scar.sum()), "events": []}
     with open_site_store(site, create=False) as store:
@@ -80,6 +87,10 @@ def site_events(root: Path, photos_kind: str = "selected") -> dict:
                 hit = tc is not None and e.time_before_utc < tc <= e.time_after_utc
                 d = e.to_dict()
                 d.update(camera=cam_id, iou_with_scar=round(iou, 3), brackets_true=hit)
+                w = d["world"]
+                if w.get("centroid_xyz") and true_world.get("centroid_xyz"):
+                    d["centroid_error_m"] = round(float(np.linalg.norm(
+                        np.subtract(w["centroid_xyz"][:2], true_world["centroid_xyz"][:2]))), 2)
                 out["events"].append(d)
             out["recorded_by_run"] = [dict(r) for r in store.query(
                 "SELECT time_before_utc, time_after_utc, area_px, area_m2 FROM collapses "
@@ -103,8 +114,9 @@ def main(argv=None) -> int:
         rows.append(r)
         for d in r["events"]:
             print(f"  {r['site']}: {d['time_before_utc']} → {d['time_after_utc']}  "
-                  f"{d['area_px']:>7} px  IoU {d['iou_with_scar']:.3f}  "
-                  f"brackets the truth: {d['brackets_true']}")
+                  f"{d['area_px']:>7} px  {d['world'].get('area_m2')} m² (true "
+                  f"{r['true_area_m2']})  IoU {d['iou_with_scar']:.3f}  centroid off "
+                  f"{d.get('centroid_error_m')} m  brackets the truth: {d['brackets_true']}")
     print(f"\n{'site':<12}{'photos':>7}{'true collapse (UTC)':>22}{'found':>7}{'IoU':>7}"
           f"{'false':>7}{'s':>7}")
     for r in rows:

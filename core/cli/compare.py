@@ -2,13 +2,17 @@
 
 Examples::
 
+    diphorm compare SITE --json                       # the site's targets and its store
+    diphorm compare SITE --radius 5 --direction 180,43 --plot fig14.png
     diphorm compare --targets rts/targets.shp --series rts/series.csv \\
         --nodes node_series.csv --radius 5 --json
-    diphorm compare SITE --nodes node_series.csv --direction 180,43 --plot fig14.png
 
-``--nodes`` is a node-series CSV (one row per node and date: ``node_id, time_utc, de_mm,
-dn_mm, dz_mm, status`` and the node position ``x, y, z``, or those in ``--positions``). With
-SITE the targets, their series and the id field come from its ``site.toml`` ``[targets]``.
+With SITE the targets, their series and the id field come from its ``site.toml``
+``[targets]`` (``--targets``/``--series`` override them) and DIPHORM's node series from the
+site's store (``diphorm run`` wrote it; ``--camera`` picks the camera, default the first with
+a series). ``--nodes`` instead reads a node-series CSV (one row per node and date:
+``node_id, time_utc, de_mm, dn_mm, dz_mm, status`` and the node position ``x, y, z``, or
+those in ``--positions``).
 """
 
 from __future__ import annotations
@@ -34,13 +38,16 @@ def register(subparsers, common) -> None:
             "--radius 5 --json"),
     )
     p.add_argument("site", nargs="?", metavar="SITE",
-                   help="site folder or site.toml: default targets and series")
+                   help="site folder or site.toml: its targets, their series and its store's "
+                        "node series")
     p.add_argument("--targets", metavar="FILE", help="target point layer (.shp, .gpkg)")
     p.add_argument("--series", metavar="CSV",
                    help="RTS series: target_id, datetime (ISO with offset), E, N, H (m)")
-    p.add_argument("--nodes", required=True, metavar="CSV",
-                   help="DIPHORM node series: node_id, time_utc, de_mm, dn_mm, dz_mm, status "
-                        "(+ x, y, z unless --positions)")
+    p.add_argument("--nodes", metavar="CSV",
+                   help="DIPHORM node series instead of the site's store: node_id, time_utc, "
+                        "de_mm, dn_mm, dz_mm, status (+ x, y, z unless --positions)")
+    p.add_argument("--camera", metavar="ID",
+                   help="camera whose series the store gives (default: the first with one)")
     p.add_argument("--positions", metavar="CSV", help="node positions: node_id, x, y, z (m)")
     p.add_argument("--id-field", default=None, help="id field of the target layer (id)")
     p.add_argument("--radius", type=float, default=5.0,
@@ -105,12 +112,38 @@ def load_node_series(nodes_csv, positions_csv=None):
         raise InputError(f"node positions: {exc}") from None
 
 
+def store_series(site, camera: str | None = None):
+    """``(camera, series, node positions)`` of a camera from the site's store (the first
+    camera with a series by default); InputError when there is none yet."""
+    from ..pipeline._export import _frames
+    from ..store import _monitoring as ms
+    from ..store import open_site_store
+
+    if not (Path(site.root) / "diphorm.gpkg").is_file():
+        raise InputError(f"{site.root} has no store (diphorm.gpkg) yet: run `diphorm run "
+                         f"{site.root}` first, or give --nodes CSV")
+    with open_site_store(site, create=False) as store:
+        cams = ms.cameras_with_series(store)
+        if camera is not None:
+            site.camera(camera)           # a ConfigError naming the site's cameras
+            if camera not in cams:
+                raise InputError(f"camera {camera} has no series in the store of {site.root} "
+                                 "yet: run `diphorm run` first")
+        elif not cams:
+            raise InputError(f"the store of {site.root} has no series yet: run `diphorm run` "
+                             "first, or give --nodes CSV")
+        camera = camera or cams[0]
+        series, nodes = _frames(store, camera)
+    return camera, series, nodes
+
+
 def run(args):
     from ..analysis import compare_with_targets
     from ..io.rts import read_rts_series, read_rts_targets
     from . import CommandResult
 
     targets, series_path, id_field, crs = args.targets, args.series, args.id_field, None
+    site = None
     if args.site:
         from ..site import load_site
 
@@ -126,11 +159,22 @@ def run(args):
     if not args.radius > 0:
         raise InputError(f"--radius must be > 0, got {args.radius}")
     tg = read_rts_targets(targets, id_field or "id", crs=crs)
-    rts = read_rts_series(series_path, timezone=args.timezone)
-    series, positions = load_node_series(args.nodes, args.positions)
+    rts = read_rts_series(series_path, timezone=args.timezone or (
+        site.timezone if site is not None else None))
+    camera = None
+    if args.nodes:
+        series, positions = load_node_series(args.nodes, args.positions)
+    elif site is not None:
+        camera, series, positions = store_series(site, args.camera)
+    else:
+        raise InputError("give SITE (its store holds DIPHORM's series) or --nodes CSV")
     res = compare_with_targets(series, positions, tg, rts, radius_m=args.radius,
                                direction=direction, max_gap_hours=args.max_gap_hours)
     summary = res.to_dict()
+    summary["source"] = str(args.nodes) if args.nodes else f"store ({camera})"
+    summary.update(radius_m=args.radius, direction=list(direction) if direction else None)
+    if camera is not None:
+        summary["camera"] = camera
     if args.pairs:
         out = Path(args.pairs)
         out.parent.mkdir(parents=True, exist_ok=True)

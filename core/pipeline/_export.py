@@ -139,7 +139,11 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
             elif item == "rois" and site.rois:
                 res.update(_rois(site, sub, nodes, period, odir, tag))
             elif item == "compare" and site.targets:
-                res.update(_compare(site, sub, nodes, odir, tag, spacing_m))
+                if "map_raster" not in res:       # the IDW goes on the map raster's grid
+                    res.update(_map_raster(site, cam_entry, period_xy, odir, tag, t_to,
+                                           spacing_m))
+                res.update(_compare(site, sub, nodes, odir, tag, spacing_m,
+                                    res.get("map_raster"), t_from, t_to))
             elif item == "report":
                 res.update(_report(site, store, cam, res, odir, tag, t_from, t_to))
             tick()
@@ -157,27 +161,32 @@ def _bound(day, end: bool, tz):
     return pd.Timestamp(t).tz_convert("UTC")
 
 
+def _map_raster(site, cam, period, odir, tag, t_to, spacing_m) -> dict:
+    """The period's map-view GeoTIFF on the DEM of the surface valid at its end (none when
+    that surface has no DEM), with its QML style."""
+    from ..products import grid_from_raster, write_map_raster
+    from ..products._maps import write_map_style
+
+    surf = site.surface_at(t_to.to_pydatetime())
+    if surf.dem is None or not Path(surf.dem).is_file():
+        return {}
+    res = abs(grid_from_raster(surf.dem).step)
+    # cells of about half a node spacing, on the DEM's own lines
+    factor = max(1, int(round((spacing_m / 2.0) / res))) if res > 0 else 1
+    path, _ = write_map_raster(odir / f"map_{tag}.tif", period, surf.dem, site.crs,
+                               max_distance_m=1.5 * spacing_m, factor=factor,
+                               tags={"period": tag, "camera": cam.id})
+    mag = period["mag_mm"].to_numpy(float)
+    top = float(np.nanpercentile(mag, 98)) if np.isfinite(mag).any() else 0.0
+    write_map_style(path, top)          # magnitude in a colour ramp, 0 … p98 of the nodes
+    return {"map_raster": str(path)}
+
+
 def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
     from ..camera import Camera
-    from ..products import write_image_contours, write_image_view_raster, write_map_raster
+    from ..products import write_image_contours, write_image_view_raster
 
-    out = {}
-    surf = site.surface_at(t_to.to_pydatetime())
-    if surf.dem is not None and Path(surf.dem).is_file():
-        from ..products import grid_from_raster
-
-        res = abs(grid_from_raster(surf.dem).step)
-        # cells of about half a node spacing, on the DEM's own lines
-        factor = max(1, int(round((spacing_m / 2.0) / res))) if res > 0 else 1
-        path, _ = write_map_raster(odir / f"map_{tag}.tif", period, surf.dem, site.crs,
-                                   max_distance_m=1.5 * spacing_m, factor=factor,
-                                   tags={"period": tag, "camera": cam.id})
-        out["map_raster"] = str(path)
-        from ..products._maps import write_map_style
-
-        mag = period["mag_mm"].to_numpy(float)
-        top = float(np.nanpercentile(mag, 98)) if np.isfinite(mag).any() else 0.0
-        write_map_style(path, top)          # magnitude in a colour ramp, 0 … p98 of the nodes
+    out = _map_raster(site, cam, period, odir, tag, t_to, spacing_m)
     camera = Camera.load(cam.file)
     shape = (camera.height, camera.width)
     path, _ = write_image_view_raster(odir / f"image_view_{tag}.tif", period, shape,
@@ -239,7 +248,11 @@ def _rois(site, series, nodes, period, odir, tag):
     return {f"roi_{k}": str(v) for k, v in files.items()}
 
 
-def _compare(site, series, nodes, odir, tag, spacing_m):
+def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
+             t_to=None):
+    """The comparison with the RTS targets (JSON, CSV, Fig. 14-style PNG) and, on the map
+    raster's grid, the IDW of the targets' displacements over the period and DIPHORM − IDW
+    with its statistics (paper Fig. 9)."""
     import json
 
     from ..analysis import compare_with_targets
@@ -253,14 +266,41 @@ def _compare(site, series, nodes, odir, tag, spacing_m):
     rts = read_rts_series(tg["series"], timezone=site.timezone)
     radius = max(5.0, spacing_m)
     cmp = compare_with_targets(series, nodes, targets, rts, radius_m=radius)
+    summary = cmp.to_dict()
     out = {"compare_json": str(odir / f"rts_comparison_{tag}.json")}
-    Path(out["compare_json"]).write_text(json.dumps(cmp.to_dict(), indent=2, default=str))
+    if map_path is not None and t_from is not None:
+        idw = _idw(site, map_path, rts, targets, t_from, t_to, odir, tag)
+        out.update(idw_tif=str(idw["idw_tif"]), idw_difference_tif=str(idw["diff_tif"]))
+        summary["idw"] = {"power": 2.0, "radius_m": None, "period": [str(t_from), str(t_to)],
+                          "raster": str(idw["idw_tif"]), "difference": str(idw["diff_tif"]),
+                          "difference_statistics": idw["statistics"]}
+    Path(out["compare_json"]).write_text(json.dumps(summary, indent=2, default=str))
     csv = odir / f"rts_comparison_{tag}.csv"
     cmp.pairs.to_csv(csv, index=False)
     out["compare_csv"] = str(csv)
     out["compare_png"] = str(plot_rts_comparison(odir / f"rts_comparison_{tag}.png", cmp.pairs,
                                                  cmp.metrics))
     return out
+
+
+def _idw(site, map_path, rts, targets, t_from, t_to, odir, tag) -> dict:
+    """IDW (power 2, every target) of the targets' magnitudes over the period on the grid of
+    the map raster, and DIPHORM's magnitude band − IDW."""
+    from ..analysis import target_period_values
+    from ..io.rasters import read_raster
+    from ..products import NODATA, grid_from_raster, write_idw_comparison
+
+    bands, meta = read_raster(map_path)
+    bands = bands.astype(np.float64)
+    nodata = meta.get("nodata")
+    bands[bands == (NODATA if nodata is None else nodata)] = np.nan
+    tv = target_period_values(rts, targets, t_from, t_to)
+    tv = tv[np.isfinite(tv["value_mm"].to_numpy(float))]
+    if tv.empty:
+        raise InputError(f"{site.file}: no RTS target has observations at both ends of the "
+                         f"period {t_from} → {t_to}: nothing to interpolate")
+    return write_idw_comparison(odir, bands, grid_from_raster(map_path), tv, site.crs,
+                                prefix=f"rts_{tag}")
 
 
 def _report(site, store, cam, res, odir, tag, t_from, t_to):
