@@ -18,6 +18,7 @@ from ._collapse import (
 )
 from ._roi import (
     ROI_STAT_COLUMNS,
+    continue_over_restarts,
     direction_deg,
     monthly_distributions,
     nodes_in_rois,
@@ -49,6 +50,7 @@ from ._warning import (
     LEVELS,
     FailureForecast,
     WarningThresholds,
+    alert_reason,
     evaluate_roi_warning,
     fukuzono_forecast,
     velocity_series,
@@ -65,6 +67,7 @@ __all__ = [
     "FailureForecast",
     "LEVELS",
     "WarningThresholds",
+    "alert_reason",
     "evaluate_roi_warning",
     "fukuzono_forecast",
     "velocity_series",
@@ -88,6 +91,7 @@ __all__ = [
     "monthly_distributions",
     "nodes_in_rois",
     "period_displacement",
+    "continue_over_restarts",
     "roi_curve",
     "roi_statistics",
     "target_displacements",

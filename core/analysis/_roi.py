@@ -14,6 +14,7 @@ import numpy as np
 from ._series import USABLE_STATUSES, as_nodes_frame, as_series_frame, period_displacement, to_utc
 
 __all__ = [
+    "continue_over_restarts",
     "ROI_STAT_COLUMNS",
     "direction_deg",
     "monthly_distributions",
@@ -166,6 +167,40 @@ def roi_statistics(period, membership, nodes=None):
     return out[list(ROI_STAT_COLUMNS)]
 
 
+def continue_over_restarts(series):
+    """Each node's cumulative displacement carried on across its restarts.
+
+    A node whose ground changed with a new surface epoch restarts there from zero (the run's
+    ``restart`` flag on that date, DESIGN §3): from then on its values are offset by its last
+    finite cumulative value before the restart, so that a curve through the epoch change
+    stays continuous instead of dropping back to zero. A series without a ``restart`` column
+    (or without restarts) is returned unchanged.
+    """
+    df = as_series_frame(series)
+    if "restart" not in df.columns:
+        return df
+    flag = df["restart"].fillna(0).astype(bool)
+    if not flag.any():
+        return df
+    cols = ["de_mm", "dn_mm", "dz_mm"]
+    df = df.sort_values(["node_id", "time_utc"]).copy()
+    flag = df["restart"].fillna(0).astype(bool)
+    for _, g in df[df["node_id"].isin(df.loc[flag, "node_id"].unique())].groupby("node_id"):
+        vals = g[cols].to_numpy(np.float64)
+        out = vals.copy()
+        offset = np.zeros(3)
+        last = np.zeros(3)
+        for i, restart in enumerate(flag.loc[g.index].to_numpy()):
+            if restart and i > 0:
+                offset = last.copy()
+            out[i] = vals[i] + offset
+            if np.isfinite(out[i]).all():
+                last = out[i]
+        df.loc[g.index, cols] = out
+    df["mag_mm"] = np.linalg.norm(df[cols].to_numpy(np.float64), axis=1)
+    return df
+
+
 def roi_curve(series, membership, roi: str):
     """The cumulative displacement curve of one ROI (Fig. 17).
 
@@ -174,12 +209,15 @@ def roi_curve(series, membership, roi: str):
     ROI's overall direction (the mean vector of its last date) — signed, and free of the bias
     that noise gives a mean of magnitudes.
 
+    Nodes that restarted with a new surface epoch are carried on across it
+    (:func:`continue_over_restarts`).
+
     Returns
     -------
     DataFrame
         ``time_utc, n, de_mm, dn_mm, dz_mm, mag_mm, disp_mm``, one row per date.
     """
-    df = as_series_frame(series)
+    df = continue_over_restarts(series)
     ids = membership.loc[membership["roi"] == roi, "node_id"].unique()
     if ids.size == 0:
         raise ValueError(f"ROI {roi!r} contains no node")

@@ -25,6 +25,7 @@ import numpy as np
 __all__ = [
     "LEVELS",
     "FailureForecast",
+    "alert_reason",
     "WarningThresholds",
     "evaluate_roi_warning",
     "fukuzono_forecast",
@@ -159,6 +160,44 @@ def warning_level(velocity_mm_d: float, acceleration_mm_d2: float,
     a = _level(velocity_mm_d, thresholds.velocity_mm_d)
     b = _level(acceleration_mm_d2, thresholds.acceleration_mm_d2)
     return LEVELS[max(LEVELS.index(a), LEVELS.index(b))]
+
+
+def alert_reason(alert: dict) -> str:
+    """Why an alert has its level, in a short line: the threshold its velocity or its
+    (significant, > 2σ) acceleration reached, or the collapse it reports.
+
+    ``alert``: a dict of :func:`evaluate_roi_warning` (with its ``thresholds``) or a collapse
+    alert (``kind = "collapse"`` and its ``collapse`` event dict).
+    """
+    if alert.get("kind") == "collapse" or alert.get("collapse"):
+        c = alert.get("collapse") or {}
+        w = c.get("world") or {}
+        area = f"{w['area_m2']:.0f} m²" if w.get("area_m2") else f"{c.get('area_px', '?')} px"
+        return (f"collapse of {area} between {str(c.get('time_before_utc', '?'))[:10]} and "
+                f"{str(c.get('time_after_utc', '?'))[:10]}; {alert.get('nodes', 0)} nodes "
+                "flagged; new scan needed")
+    level = alert.get("level", "normal")
+    th = alert.get("thresholds") or {}
+    parts = []
+    for key, value, unit, sigma in (
+            ("velocity_mm_d", alert.get("velocity_mm_d"), "mm/day", None),
+            ("acceleration_mm_d2", alert.get("acceleration_mm_d2"), "mm/day²",
+             alert.get("acceleration_sigma_mm_d2"))):
+        if value is None:
+            continue
+        table = th.get(key) or {}
+        if key == "acceleration_mm_d2" and sigma is not None and not value > 2 * sigma:
+            continue                     # not significant: it does not raise the level
+        reached = [lv for lv in LEVELS[1:] if lv in table and value >= table[lv]]
+        if reached:
+            name = "velocity" if key == "velocity_mm_d" else "acceleration"
+            parts.append(f"{name} {value:.2f} {unit} ≥ {table[reached[-1]]:g} "
+                         f"({reached[-1]})")
+    if not parts:
+        v = alert.get("velocity_mm_d")
+        return "below every threshold" + (f" (velocity {v:.2f} mm/day)" if v is not None
+                                          else "")
+    return "; ".join(parts) if level != "normal" else "; ".join(parts) + " (normal)"
 
 
 @dataclass

@@ -303,6 +303,36 @@ def _idw(site, map_path, rts, targets, t_from, t_to, odir, tag) -> dict:
                                 prefix=f"rts_{tag}")
 
 
+def _report_alerts(store, cam, t_from, t_to) -> list[dict]:
+    """The store's alerts of the period worth a reader's eye: every collapse, and each ROI's
+    levels above normal or changed (the last of each ROI when it stayed normal is left out)."""
+    from ..store import _monitoring as ms
+
+    iso = "%Y-%m-%dT%H:%M:%SZ"
+    rows = ms.alerts(store, cam, t_from.strftime(iso), t_to.strftime(iso))
+    return [a for a in rows if a.get("kind") == "collapse" or a.get("level") != "normal"
+            or a.get("changed")]
+
+
+def _alert_summary(alerts) -> str:
+    from ..analysis import LEVELS
+
+    if not alerts:
+        return "No alert in the period."
+    collapses = [a for a in alerts if a.get("kind") == "collapse"]
+    top = max((a.get("level", "normal") for a in alerts if a.get("kind") != "collapse"),
+              key=LEVELS.index, default="normal")
+    rois = sorted({a.get("roi") for a in alerts if a.get("kind") != "collapse"
+                   and a.get("level") == top})
+    text = (f"Highest ROI level: {top}" + (f" ({', '.join(map(str, rois))})." if rois and
+                                           top != "normal" else "."))
+    if collapses:
+        text += (f" {len(collapses)} collapse(s) found in the photos: the surface epoch must "
+                 "change (a new reference scan) from "
+                 + ", ".join(str(a.get("time_utc", "?"))[:10] for a in collapses) + ".")
+    return text
+
+
 def _report(site, store, cam, res, odir, tag, t_from, t_to):
     from ..products import ReportContent, write_report
 
@@ -332,12 +362,14 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
     events = store.query("SELECT camera, day, kind, reason FROM run_events WHERE camera = ? "
                          "AND kind = 'gap' GROUP BY day, reason ORDER BY day", (cam,))
     gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
+    alerts = _report_alerts(store, cam, t_from, t_to)
     content = ReportContent(
         title="DIPHORM monitoring report",
         site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
         summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
-                 "from the daily photos (DIPHORM). Products of this period are listed below."),
-        figures=figures, gaps=gaps, tables=tables,
+                 "from the daily photos (DIPHORM). " + _alert_summary(alerts)
+                 + " Products of this period are listed below."),
+        figures=figures, gaps=gaps, tables=tables, alerts=alerts,
         method=("Photos are rated for quality, the best of each day is selected, undistorted, "
                 "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
                 "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "

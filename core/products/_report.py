@@ -89,16 +89,19 @@ def _short(t) -> str:
 
 
 def _alert_rows(alerts) -> list[dict]:
+    """One row per alert: date, ROI (or the collapse), level, the reason and the forecast."""
+    from ..analysis import alert_reason
+
     rows = []
     for a in alerts:
         f = a.get("forecast") or {}
-        rows.append({"ROI": a.get("roi"), "time (UTC)": _short(a.get("time_utc")),
-                     "level": a.get("level"), "previous": a.get("previous_level"),
-                     "velocity (mm/d)": a.get("velocity_mm_d"),
-                     "acceleration (mm/d²)": a.get("acceleration_mm_d2"),
+        ci = f.get("ci95_utc") or ["", ""]
+        rows.append({"time (UTC)": _short(a.get("time_utc")),
+                     "ROI": a.get("roi"), "level": a.get("level"),
+                     "previous": a.get("previous_level"),
+                     "reason": a.get("reason") or alert_reason(a),
                      "failure forecast (UTC)": _short(f.get("t_failure_utc", "")),
-                     "95 % from": _short((f.get("ci95_utc") or ["", ""])[0]),
-                     "95 % to": _short((f.get("ci95_utc") or ["", ""])[1])})
+                     "95 % interval": (f"{_short(ci[0])} – {_short(ci[1])}" if ci[0] else "")})
     return rows
 
 

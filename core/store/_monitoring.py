@@ -308,15 +308,18 @@ def stored_selection(store):
 def series_table(store, camera: str) -> dict:
     """A camera's series as columns (the node-series model of :mod:`diphorm.core.analysis`):
     ``node_id, camera, time_utc (ISO text), de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d,
-    status, interpolated, epoch``; plus ``theta_deg, gsd_m`` of the node on its epoch."""
+    status, interpolated, epoch, restart`` (True on the date a node restarted with a new
+    surface epoch); plus ``theta_deg, gsd_m`` of the node on its epoch."""
     rows = store.query(
         "SELECT s.node_id, s.camera, s.time_utc, s.de_mm, s.dn_mm, s.dz_mm, s.mag_mm, "
-        "s.sigma_mm, s.vel_mm_d, s.status, s.interpolated, s.epoch, n.theta_deg, n.gsd_m "
+        "s.sigma_mm, s.vel_mm_d, s.status, s.interpolated, s.epoch, n.theta_deg, n.gsd_m, "
+        "s.restart "
         "FROM series s LEFT JOIN nodes n ON n.camera = s.camera AND n.epoch = s.epoch AND "
         "n.node_id = s.node_id WHERE s.camera = ? ORDER BY s.node_id, s.time_utc", (camera,))
     names = ("node_id", "camera", "time_utc", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm",
-             "vel_mm_d", "status", "interpolated", "epoch", "theta_deg", "gsd_m")
+             "vel_mm_d", "status", "interpolated", "epoch", "theta_deg", "gsd_m", "restart")
     cols = {k: [r[i] for r in rows] for i, k in enumerate(names)}
+    cols["restart"] = _np.array([bool(v) for v in cols["restart"]], dtype=bool)
     for k in ("de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm", "vel_mm_d", "theta_deg",
               "gsd_m"):
         cols[k] = _np.array([_np.nan if v is None else v for v in cols[k]], dtype=float)
@@ -412,6 +415,25 @@ def write_alert(store, camera: str, roi: str, kind: str, alert: dict, notified=N
              None if alert.get("forecast") is None else _json.dumps(alert["forecast"]),
              _json.dumps(alert, default=str),
              None if notified is None else _json.dumps(notified, default=str)))
+
+
+def alerts(store, camera: str, time_from: str | None = None, time_to: str | None = None
+           ) -> list[dict]:
+    """A camera's recorded alerts (the JSON passed to the hook, with ``kind``), oldest first;
+    ``time_from``/``time_to``: ISO UTC text bounds of their dates (inclusive)."""
+    sql, args = "SELECT kind, alert FROM alerts WHERE camera = ?", [camera]
+    if time_from is not None:
+        sql += " AND time_utc >= ?"
+        args.append(time_from)
+    if time_to is not None:
+        sql += " AND time_utc <= ?"
+        args.append(time_to)
+    out = []
+    for r in store.query(sql + " ORDER BY time_utc, kind, roi", tuple(args)):
+        a = _json.loads(r["alert"])
+        a.setdefault("kind", r["kind"])
+        out.append(a)
+    return out
 
 
 def write_collapse(store, camera: str, event: dict, nodes) -> bool:

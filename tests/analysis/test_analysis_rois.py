@@ -208,3 +208,29 @@ def test_roi_products_files(tmp_path):
 
     img = imread(str(paths["violins_png"]))
     assert img.shape[0] > 200 and img.std() > 0.01        # not blank
+
+
+def test_a_restarted_node_is_carried_on_across_the_new_epoch():
+    """The run restarts a node from zero when a new surface epoch changed its ground: the ROI
+    curve continues from the node's last value instead of dropping back to zero."""
+    import pandas as pd
+
+    from diphorm.core.analysis import continue_over_restarts, roi_curve
+
+    t = pd.date_range("2023-10-10", periods=6, freq="D", tz="UTC")
+    east = {1: [0, 10, 20, 30, 40, 50],                 # a node that never restarts
+            2: [0, 10, 20, 0, 10, 20]}                  # restarted on the 4th day
+    rows = [{"node_id": n, "time_utc": t[k], "de_mm": float(v), "dn_mm": 0.0, "dz_mm": 0.0,
+             "status": "ok", "restart": n == 2 and k == 3} for n, vals in east.items()
+            for k, v in enumerate(vals)]
+    series = pd.DataFrame(rows)
+    carried = continue_over_restarts(series)
+    got = carried[carried["node_id"] == 2].sort_values("time_utc")["de_mm"].tolist()
+    assert got == [0, 10, 20, 20, 30, 40]               # offset by its value before the restart
+    member = pd.DataFrame({"node_id": [1, 2], "roi": ["A", "A"]})
+    curve = roi_curve(series, member, "A")
+    assert np.allclose(curve["disp_mm"], [0, 10, 20, 25, 35, 45])
+    # without restarts (or without the column) the series is unchanged
+    plain = series.drop(columns="restart")
+    assert continue_over_restarts(plain)["de_mm"].tolist() == plain.sort_values(
+        ["node_id", "time_utc"])["de_mm"].tolist()

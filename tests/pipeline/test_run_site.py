@@ -319,3 +319,64 @@ def test_a_second_run_of_the_same_site_is_refused(site_copy, capsys):
         assert "another diphorm run" in capsys.readouterr().err
     # the lock released, the run goes
     _run_cli(site_copy, "--pairing", "consecutive", "--no-products")
+
+
+def test_compare_and_export_compare_read_the_store(site_copy, capsys, tmp_path):
+    """`diphorm compare SITE` takes DIPHORM's series from the store: against RTS positions
+    built from one node's own stored series it finds no error; `export --what compare` puts
+    the targets' IDW on the map raster's grid and DIPHORM − IDW beside it."""
+    import numpy as np
+    import pandas as pd
+
+    from diphorm.core.cli.compare import store_series
+    from diphorm.core.io.rasters import read_raster
+    from diphorm.core.site import load_site
+
+    _run_cli(site_copy, "--pairing", "reference")
+    capsys.readouterr()
+    site = load_site(site_copy)
+    cam, series, nodes = store_series(site)
+    ok = series[series["status"] == "ok"].groupby("node_id")["time_utc"].count()
+    nid = int(ok.idxmax())                    # the node with the most usable dates
+    node = nodes.set_index("node_id").loc[nid]
+    s = series[(series["node_id"] == nid) & (series["status"] == "ok")]
+    rts = pd.DataFrame({"target_id": "N1", "datetime": s["time_utc"].dt.strftime(
+        "%Y-%m-%dT%H:%M:%S+00:00"), "E": node["x"] + s["de_mm"] / 1000.0,
+        "N": node["y"] + s["dn_mm"] / 1000.0, "H": node["z"] + s["dz_mm"] / 1000.0})
+    rts.to_csv(tmp_path / "node_rts.csv", index=False, float_format="%.6f")
+    gpd = pytest.importorskip("geopandas")
+    from shapely.geometry import Point
+
+    gpd.GeoDataFrame({"id": ["N1"]}, geometry=[Point(node["x"], node["y"], node["z"])],
+                     crs=site.crs).to_file(tmp_path / "node_target.gpkg")
+    assert main(["compare", str(site_copy), "--targets", str(tmp_path / "node_target.gpkg"),
+                 "--series", str(tmp_path / "node_rts.csv"), "--radius", "0.01",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    m = out["targets"]["N1"]
+    assert set(out["overall"]) == {"rmse_mm", "bias_mm", "r", "n"} and out["camera"] == cam
+    # the positions are written to 1 µm: the comparison of the node with itself to 0.01 mm
+    assert m["n"] >= 2 and m["rmse_mm"] < 0.01 and abs(m["bias_mm"]) < 0.01
+    # the site's own targets by default; a camera without a series is a user error
+    assert main(["compare", str(site_copy), "--json"]) == 0
+    dflt = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert dflt["source"] == f"store ({cam})" and dflt["overall"]["n"] > 0
+    assert main(["compare", str(site_copy), "--camera", "nope"]) == 2
+    assert "nope" in capsys.readouterr().err
+    # export --what compare: the IDW raster on the map raster's grid and the difference
+    assert main(["export", str(site_copy), "--what", "compare", "--out",
+                 str(tmp_path / "exp"), "--json"]) == 0
+    ex = json.loads(capsys.readouterr().out.strip().splitlines()[-1])["products"][cam]
+    bands, meta = read_raster(ex["map_raster"])
+    idw, imeta = read_raster(ex["idw_tif"])
+    diff, _ = read_raster(ex["idw_difference_tif"])
+    assert imeta["geotransform"] == meta["geotransform"] and idw.shape[1:] == bands.shape[1:]
+    assert imeta["crs"] == meta["crs"]
+    mag = np.where(bands[4] == meta["nodata"], np.nan, bands[4])
+    i = np.where(idw[0] == imeta["nodata"], np.nan, idw[0])
+    d = np.where(diff[0] == imeta["nodata"], np.nan, diff[0])
+    both = np.isfinite(mag) & np.isfinite(i)
+    assert both.any() and np.allclose(d[both], (mag - i)[both], atol=1e-3)
+    stats = json.loads(open(ex["compare_json"]).read())["idw"]["difference_statistics"]
+    assert stats["n"] == int(both.sum())
+    assert stats["mean_mm"] == pytest.approx(float(np.mean((mag - i)[both])), abs=1e-3)

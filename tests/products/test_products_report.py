@@ -50,3 +50,29 @@ def test_missing_figure_is_a_user_error(tmp_path):
 
     with pytest.raises(InputError, match="not found"):
         write_report(tmp_path, ReportContent(title="x", figures=[("map", tmp_path / "no.png")]))
+
+
+def test_the_alerts_table_says_why(tmp_path):
+    """Each alert's reason: the threshold its velocity reached (a non-significant
+    acceleration does not count), a collapse with its area, dates and the new scan."""
+    from diphorm.core.analysis import WarningThresholds, alert_reason, evaluate_roi_warning
+
+    th = WarningThresholds()
+    # 6 mm/day for 10 days: above the alert threshold (5), below the alarm one (15)
+    days = pd.date_range("2023-10-01", periods=21, freq="12h", tz="UTC")
+    alert = evaluate_roi_warning("ROI2", days, [3.0 * k for k in range(21)], th)
+    assert alert["level"] == "alert"
+    assert alert_reason(alert) == "velocity 6.00 mm/day ≥ 5 (alert)"
+    flat = evaluate_roi_warning("ROI6", days, [0.0] * 21, th)
+    assert alert_reason(flat).startswith("below every threshold")
+    collapse = {"kind": "collapse", "roi": "collapse", "level": "alarm", "nodes": 12,
+                "time_utc": "2023-10-29T10:30:00Z",
+                "collapse": {"time_before_utc": "2023-10-27T09:30:00Z",
+                             "time_after_utc": "2023-10-29T10:30:00Z", "area_px": 900,
+                             "world": {"area_m2": 1117.5}}}
+    why = alert_reason(collapse)
+    assert "1118 m²" in why and "2023-10-27" in why and "2023-10-29" in why
+    assert "12 nodes" in why and "new scan" in why
+    out = write_report(tmp_path, ReportContent(title="r", alerts=[alert, collapse]))
+    text = out["html"].read_text()
+    assert "<th>reason</th>" in text and "velocity 6.00 mm/day" in text and "1118 m²" in text
