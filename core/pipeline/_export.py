@@ -179,7 +179,20 @@ def _map_raster(site, cam, period, odir, tag, t_to, spacing_m) -> dict:
     mag = period["mag_mm"].to_numpy(float)
     top = float(np.nanpercentile(mag, 98)) if np.isfinite(mag).any() else 0.0
     write_map_style(path, top)          # magnitude in a colour ramp, 0 … p98 of the nodes
-    return {"map_raster": str(path)}
+    return {"map_raster": str(path), "map_png": str(_map_figure(site, path, period, odir, tag))}
+
+
+def _map_figure(site, map_path, period, odir, tag):
+    """The map raster's magnitude with the nodes' arrows and the ROI outlines, as a PNG."""
+    from ..io.rasters import read_raster
+    from ..products import NODATA, grid_from_raster, plot_map
+
+    bands, meta = read_raster(map_path)
+    mag = bands[4].astype(np.float64)
+    mag[mag == (NODATA if meta.get("nodata") is None else meta["nodata"])] = np.nan
+    rois, idf = read_rois(site) if site.rois else (None, "id")
+    return plot_map(odir / f"map_{tag}.png", mag, grid_from_raster(map_path), period,
+                    rois=rois, id_field=idf)
 
 
 def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
@@ -337,6 +350,8 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
     from ..products import ReportContent, write_report
 
     figures = [(cap, res[k]) for k, cap in (
+        ("map_png", "Displacement magnitude of the period (map view) with the horizontal "
+                    "displacement of the nodes and the ROIs"),
         ("roi_curves_png", "Cumulative displacement of the ROIs with their phases"),
         ("roi_violins_png", "Monthly distributions of the node displacements per ROI"),
         ("compare_png", "DIPHORM against the RTS targets")) if k in res]

@@ -14,6 +14,7 @@ series, period displacements) and paths; no store. Example::
 
 from ._figures import (
     new_figure,
+    plot_map,
     plot_roi_curves,
     plot_rts_comparison,
     plot_violins,
@@ -56,6 +57,7 @@ __all__ = [
     "map_view_arrays",
     "new_figure",
     "node_series_frame",
+    "plot_map",
     "plot_roi_curves",
     "plot_rts_comparison",
     "plot_violins",

@@ -1,6 +1,7 @@
-"""Figures of the record (matplotlib, Agg; no pyplot state): ROI curves with their phases
-(Fig. 17), monthly violins (Fig. 18), the RTS comparison (Fig. 14). Each function writes one
-PNG (or PDF/SVG by extension) and returns its path."""
+"""Figures of the record (matplotlib, Agg; no pyplot state): the map view of a period with
+arrows (Fig. 16), ROI curves with their phases (Fig. 17), monthly violins (Fig. 18), the RTS
+comparison (Fig. 14). Each function writes one PNG (or PDF/SVG by extension) and returns its
+path."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["new_figure", "plot_roi_curves", "plot_rts_comparison", "plot_violins", "save_figure"]
+__all__ = ["new_figure", "plot_map", "plot_roi_curves", "plot_rts_comparison", "plot_violins",
+           "save_figure"]
 
 
 def new_figure(width_in: float = 8.0, height_in: float = 4.5, layout: str | None = "constrained"):
@@ -41,6 +43,58 @@ def _dates(times):
     import pandas as pd
 
     return pd.DatetimeIndex(pd.to_datetime(times, utc=True)).tz_convert(None).to_pydatetime()
+
+
+def plot_map(path, magnitude_mm: np.ndarray, grid, period=None, rois=None,
+             id_field: str = "id", max_arrows: int = 300,
+             title: str = "Displacement over the period (map view)"):
+    """The period's displacement magnitude on the map raster's grid, the horizontal
+    displacement of the nodes as arrows and the ROI outlines (Fig. 16).
+
+    Parameters
+    ----------
+    magnitude_mm : (rows, cols) float
+        Magnitude band (mm, NaN = no value) on ``grid`` (site CRS, north up).
+    period : DataFrame, optional
+        Nodes ``x, y`` (m) with ``de_mm, dn_mm``: arrows of at most ``max_arrows`` nodes
+        (evenly thinned), length in proportion to the horizontal displacement.
+    rois : GeoDataFrame, optional
+        ROI polygons in the site CRS, labelled with ``id_field``.
+    """
+    fig = new_figure(8.0, 6.0)
+    ax = fig.add_subplot(1, 1, 1)
+    x0, s, _, y0, _, _ = grid.geotransform
+    rows, cols = grid.shape
+    extent = (x0, x0 + s * cols, y0 - s * rows, y0)
+    m = np.ma.masked_invalid(np.asarray(magnitude_mm, np.float64))
+    top = float(np.nanpercentile(m.compressed(), 98)) if m.count() else 1.0
+    im = ax.imshow(m, extent=extent, origin="upper", cmap="viridis", vmin=0.0,
+                   vmax=max(top, 1e-3), interpolation="nearest")
+    fig.colorbar(im, ax=ax, shrink=0.8, label="displacement magnitude (mm)")
+    if period is not None and len(period):
+        p = period[np.isfinite(period[["x", "y", "de_mm", "dn_mm"]].to_numpy(float)).all(1)]
+        if len(p) > max_arrows:
+            p = p.iloc[np.linspace(0, len(p) - 1, max_arrows).astype(int)]
+        if len(p):
+            ax.quiver(p["x"], p["y"], p["de_mm"], p["dn_mm"], color="white",
+                      edgecolor="black", linewidth=0.3, width=0.003, zorder=3)
+    if rois is not None:
+        for _, r in rois.iterrows():
+            geom = r.geometry
+            for g in getattr(geom, "geoms", [geom]):
+                xs, ys = g.exterior.xy
+                ax.plot(xs, ys, color="#d62728", linewidth=0.9, zorder=4)
+            c = geom.representative_point()
+            ax.annotate(str(r[id_field]), (c.x, c.y), color="#d62728", fontsize=8,
+                        ha="center", zorder=5)
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("E (m)")
+    ax.set_ylabel("N (m)")
+    ax.ticklabel_format(useOffset=False, style="plain")
+    ax.set_title(title)
+    return save_figure(fig, path)
 
 
 def plot_roi_curves(path, curves: dict, fits: dict | None = None, t0=None,

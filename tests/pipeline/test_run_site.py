@@ -367,6 +367,10 @@ def test_compare_and_export_compare_read_the_store(site_copy, capsys, tmp_path):
     assert main(["export", str(site_copy), "--what", "compare", "--out",
                  str(tmp_path / "exp"), "--json"]) == 0
     ex = json.loads(capsys.readouterr().out.strip().splitlines()[-1])["products"][cam]
+    # the map raster the IDW needs is written with its figure (the report's first)
+    from matplotlib.image import imread
+
+    assert imread(ex["map_png"]).shape[0] > 100
     bands, meta = read_raster(ex["map_raster"])
     idw, imeta = read_raster(ex["idw_tif"])
     diff, _ = read_raster(ex["idw_difference_tif"])
