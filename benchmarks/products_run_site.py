@@ -151,10 +151,19 @@ def rts_table(site, store, cam, series, nodes, radius_m):
     c_true = compare_with_targets(series, nodes, targets, true, radius_m=radius_m)
     ev = evaluate_site(site, store, cam, radius_m=radius_m)
     rows = {}
+    pairs = c_true.pairs
     for tid in sorted(set(c_noisy.metrics) | set(ev["targets"])):
         e = ev["targets"].get(tid, {})
+        p = pairs[pairs["target_id"] == tid]
+        vec = None
+        if len(p):
+            err = (p[["diphorm_de_mm", "diphorm_dn_mm", "diphorm_dz_mm"]].to_numpy()
+                   - p[["rts_de_mm", "rts_dn_mm", "rts_dz_mm"]].to_numpy())
+            vec = round(float(np.sqrt(np.mean(np.sum(err ** 2, axis=1)))), 2)
         rows[tid] = {"compare_vs_series": c_noisy.metrics.get(tid),
                      "compare_vs_truth": c_true.metrics.get(tid),
+                     # the same pairs as a 3D vector error (evaluate's measure)
+                     "compare_vs_truth_3d_rmse_mm": vec,
                      "evaluate": {k: e.get(k) for k in ("survived", "nodes", "rmse_mm",
                                                         "bias_mm", "n")}}
     return rows
@@ -204,14 +213,15 @@ def main(argv=None) -> int:
         return f"{x['rmse_mm']:.1f}/{x['bias_mm']:+.1f}/{x['n']}"
 
     print(f"\nRTS targets (radius {radius:.1f} m): RMSE/bias/n (mm)")
-    print(f"{'target':<8}{'compare vs series':>20}{'compare vs truth':>20}"
+    print(f"{'target':<8}{'compare vs series':>20}{'compare vs truth':>20}{'its 3D RMSE':>13}"
           f"{'evaluate (3D RMSE/bias/n)':>28}  survived")
     for tid, r in rts.items():
         e = r["evaluate"]
         ev = (f"{e['rmse_mm']:.1f}/{e['bias_mm']:+.1f}/{e['n']}" if e.get("rmse_mm") is not None
               else "-")
+        v3 = r.get("compare_vs_truth_3d_rmse_mm")
         print(f"{tid:<8}{m(r['compare_vs_series']):>20}{m(r['compare_vs_truth']):>20}"
-              f"{ev:>28}  {e.get('survived')}")
+              f"{'-' if v3 is None else f'{v3:.1f}':>13}{ev:>28}  {e.get('survived')}")
     return 0
 
 
