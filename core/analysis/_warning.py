@@ -173,9 +173,9 @@ def alert_reason(alert: dict) -> str:
         c = alert.get("collapse") or {}
         w = c.get("world") or {}
         area = f"{w['area_m2']:.0f} m²" if w.get("area_m2") else f"{c.get('area_px', '?')} px"
-        return (f"collapse of {area} between {str(c.get('time_before_utc', '?'))[:10]} and "
-                f"{str(c.get('time_after_utc', '?'))[:10]}; {alert.get('nodes', 0)} nodes "
-                "flagged; new scan needed")
+        return (f"collapse {area}, {str(c.get('time_before_utc', '?'))[:10]} → "
+                f"{str(c.get('time_after_utc', '?'))[:10]}, {alert.get('nodes', 0)} nodes: "
+                "new scan needed")
     level = alert.get("level", "normal")
     th = alert.get("thresholds") or {}
     parts = []

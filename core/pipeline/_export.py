@@ -374,6 +374,12 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
         rows = [{"target": k, **{kk: v.get(kk) for kk in ("rmse_mm", "bias_mm", "r", "n")}}
                 for k, v in {**m["targets"], "overall": m["overall"]}.items()]
         tables.append(("DIPHORM against the RTS targets (mm)", rows))
+        if m.get("idw"):
+            st = m["idw"]["difference_statistics"]
+            tables.append(("DIPHORM − IDW of the targets' displacement magnitudes, on the map "
+                           "raster's cells (mm)",
+                           [{k: st.get(k) for k in ("n", "mean_mm", "std_mm", "rmse_mm",
+                                                    "median_mm", "p05_mm", "p95_mm")}]))
     events = store.query("SELECT camera, day, kind, reason FROM run_events WHERE camera = ? "
                          "AND kind = 'gap' GROUP BY day, reason ORDER BY day", (cam,))
     gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]

@@ -93,15 +93,17 @@ def _alert_rows(alerts) -> list[dict]:
     from ..analysis import alert_reason
 
     rows = []
+    forecasts = any(a.get("forecast") for a in alerts)
     for a in alerts:
-        f = a.get("forecast") or {}
-        ci = f.get("ci95_utc") or ["", ""]
-        rows.append({"time (UTC)": _short(a.get("time_utc")),
-                     "ROI": a.get("roi"), "level": a.get("level"),
-                     "previous": a.get("previous_level"),
-                     "reason": a.get("reason") or alert_reason(a),
-                     "failure forecast (UTC)": _short(f.get("t_failure_utc", "")),
-                     "95 % interval": (f"{_short(ci[0])} – {_short(ci[1])}" if ci[0] else "")})
+        row = {"time (UTC)": _short(a.get("time_utc")), "ROI": a.get("roi"),
+               "level": a.get("level"), "previous": a.get("previous_level"),
+               "reason": a.get("reason") or alert_reason(a)}
+        if forecasts:                     # the forecast columns only when there is one
+            f = a.get("forecast") or {}
+            ci = f.get("ci95_utc") or ["", ""]
+            row["failure forecast (UTC)"] = _short(f.get("t_failure_utc", ""))
+            row["95 % interval"] = f"{_short(ci[0])} – {_short(ci[1])}" if ci[0] else ""
+        rows.append(row)
     return rows
 
 

@@ -72,7 +72,7 @@ def test_the_alerts_table_says_why(tmp_path):
                              "world": {"area_m2": 1117.5}}}
     why = alert_reason(collapse)
     assert "1118 m²" in why and "2023-10-27" in why and "2023-10-29" in why
-    assert "12 nodes" in why and "new scan" in why
+    assert "12 nodes" in why and "new scan" in why and len(why) < 70   # fits an A4 table
     out = write_report(tmp_path, ReportContent(title="r", alerts=[alert, collapse]))
     text = out["html"].read_text()
     assert "<th>reason</th>" in text and "velocity 6.00 mm/day" in text and "1118 m²" in text
