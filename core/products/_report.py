@@ -89,16 +89,21 @@ def _short(t) -> str:
 
 
 def _alert_rows(alerts) -> list[dict]:
+    """One row per alert: date, ROI (or the collapse), level, the reason and the forecast."""
+    from ..analysis import alert_reason
+
     rows = []
+    forecasts = any(a.get("forecast") for a in alerts)
     for a in alerts:
-        f = a.get("forecast") or {}
-        rows.append({"ROI": a.get("roi"), "time (UTC)": _short(a.get("time_utc")),
-                     "level": a.get("level"), "previous": a.get("previous_level"),
-                     "velocity (mm/d)": a.get("velocity_mm_d"),
-                     "acceleration (mm/d²)": a.get("acceleration_mm_d2"),
-                     "failure forecast (UTC)": _short(f.get("t_failure_utc", "")),
-                     "95 % from": _short((f.get("ci95_utc") or ["", ""])[0]),
-                     "95 % to": _short((f.get("ci95_utc") or ["", ""])[1])})
+        row = {"time (UTC)": _short(a.get("time_utc")), "ROI": a.get("roi"),
+               "level": a.get("level"), "previous": a.get("previous_level"),
+               "reason": a.get("reason") or alert_reason(a)}
+        if forecasts:                     # the forecast columns only when there is one
+            f = a.get("forecast") or {}
+            ci = f.get("ci95_utc") or ["", ""]
+            row["failure forecast (UTC)"] = _short(f.get("t_failure_utc", ""))
+            row["95 % interval"] = f"{_short(ci[0])} – {_short(ci[1])}" if ci[0] else ""
+        rows.append(row)
     return rows
 
 
