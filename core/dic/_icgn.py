@@ -28,7 +28,7 @@ from numpy.lib.stride_tricks import as_strided, sliding_window_view
 
 from ._interp import bspline_weights, tap_offsets
 
-__all__ = ["icgn_affine", "icgn_translation"]
+__all__ = ["icgn_affine", "icgn_translation", "reference_patches"]
 
 
 def _patches(img: np.ndarray, top: np.ndarray, left: np.ndarray, size: int) -> np.ndarray:
@@ -89,22 +89,33 @@ def _dots(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.matmul(a[:, None, :], b[:, :, None])[:, 0, 0].astype(np.float64)
 
 
-def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarray,
-                     top: np.ndarray, left: np.ndarray, patch: int, u0: np.ndarray,
-                     v0: np.ndarray, order: int = 5, max_iter: int = 20, tol_px: float = 1e-4,
-                     max_step_px: float = 3.0, pad: int = 0,
-                     values: np.ndarray | None = None):
+def reference_patches(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, top: np.ndarray,
+                      left: np.ndarray, patch: int) -> np.ndarray:
+    """The ``kmat`` argument of :func:`icgn_translation` and :func:`icgn_affine` from
+    whole-image arrays: (n, 4, P²) float32 rows 1, f, ∂f/∂x, ∂f/∂y of each patch."""
+    n = top.size
+    kmat = np.empty((n, 4, patch * patch), np.float32)
+    kmat[:, 0] = 1.0
+    for row, img in ((1, ref), (2, gx), (3, gy)):
+        kmat[:, row] = _patches(img, top, left, patch).reshape(n, -1)
+    return kmat
+
+
+def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: np.ndarray,
+                     patch: int, u0: np.ndarray, v0: np.ndarray, order: int = 5,
+                     max_iter: int = 20, tol_px: float = 1e-4, max_step_px: float = 3.0,
+                     pad: int = 0, values: tuple | None = None):
     """Refine the displacement of a batch of nodes by IC-GN (translation).
 
     Parameters
     ----------
-    ref : ndarray (H, W) float32
-        Reference grey image.
-    gx, gy : ndarray (H, W) float32
-        Derivatives of the reference interpolant along x and y (grey levels per px).
-    coef : ndarray (H, W) float32
-        B-spline coefficients of the deformed image (:func:`._interp.prefilter_kernel`), extended
-        by ``pad`` px on every side.
+    kmat : ndarray (n, 4, P²) float32
+        Per patch, in row-major pixel order: ones, the reference ``f`` at the patch pixels,
+        and the derivatives ``∂f/∂x``, ``∂f/∂y`` of the reference's representation there (grey
+        levels per px) — see :func:`reference_patches`. Row 1 is centred in place.
+    coef : ndarray (H, W)
+        B-spline coefficients of the deformed image (any real dtype; with the B-spline
+        approximation they are its pixels), extended by ``pad`` px on every side.
     top, left : ndarray (n,) int
         Row, column of the top-left pixel of each reference patch.
     patch : int
@@ -118,10 +129,11 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
     max_step_px : float
         A node whose estimate moves farther than this from its start has diverged.
     pad : int
-        Border added around ``coef`` (and ``values``).
-    values : ndarray (H + 2 pad, W + 2 pad) float32, optional
-        The interpolant of ``coef`` at the integer pixels (the smoothed deformed image): where
-        the start ``(u0, v0)`` is integer, the first iteration reads it instead of
+        Border added around ``coef``.
+    values : (ndarray, int, int), optional
+        ``(band, row0, col0)``: the interpolant at the integer pixels of a band of the
+        deformed image, ``band[r, c]`` at image pixel ``(row0 + r, col0 + c)``. Where the start
+        is integer and every patch lies in the band, the first iteration reads it instead of
         interpolating.
 
     Returns
@@ -131,14 +143,8 @@ def icgn_translation(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.n
     ok : ndarray (n,) bool
         Converged inside the image without diverging.
     """
-    n = top.size
-    npx = patch * patch
     # Rows of K: 1, f − f̄, ∂f/∂x, ∂f/∂y. One batched product K·g per iteration gives every
     # sum the update needs (Σg, Σ(f − f̄)g, ΣJg); Σg² comes from one dot product.
-    kmat = np.empty((n, 4, npx), np.float32)
-    kmat[:, 0] = 1.0
-    for row, img in ((1, ref), (2, gx), (3, gy)):
-        kmat[:, row] = _patches(img, top, left, patch).reshape(n, npx)
     fz = kmat[:, 1]  # a view: centre the reference patches in place
     fz -= fz.mean(axis=1, keepdims=True)
     # Every sum the setup needs is in K·∂f/∂x, K·∂f/∂y and |f − f̄|² (batched BLAS products:
@@ -172,13 +178,12 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
     converged = np.zeros(n, bool)
     last = np.full(n, np.inf)
     active = np.flatnonzero(solvable)
+    first = _read_values(values, top, left, u, v, patch, coef.shape, pad, order)
     for it in range(max_iter):
         if active.size == 0:
             break
-        if it == 0 and values is not None and np.array_equal(u, np.rint(u)) and \
-                np.array_equal(v, np.rint(v)):
-            g, ins = _sample(values, top[active], left[active], u[active], v[active], patch, 0,
-                             pad)
+        if it == 0 and first is not None:
+            g, ins = first[0][active], first[1][active]
         else:
             g, ins = _sample(coef, top[active], left[active], u[active], v[active], patch,
                              order, pad)
@@ -224,6 +229,24 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
     return u, v, ncc, sigma, ok
 
 
+def _read_values(values, top, left, u, v, patch, shape, pad, order):
+    """The first iteration's patches (n, P, P) and inside flags read from ``values`` (see
+    :func:`icgn_translation`), or None where that does not apply."""
+    if values is None or not (np.array_equal(u, np.rint(u)) and np.array_equal(v, np.rint(v))):
+        return None
+    band, row0, col0 = values
+    oy = top + v.astype(np.int64) - row0
+    ox = left + u.astype(np.int64) - col0
+    bh, bw = band.shape
+    if oy.min() < 0 or ox.min() < 0 or oy.max() + patch > bh or ox.max() + patch > bw:
+        return None
+    h, w = shape  # the sampler's own test at these integer shifts
+    kmin, size = int(tap_offsets(order)[0]), patch + order
+    ay, ax = oy + row0 + kmin + pad, ox + col0 + kmin + pad
+    inside = (ay >= 0) & (ax >= 0) & (ay + size <= h) & (ax + size <= w)
+    return _patches(band, oy, ox, patch), inside
+
+
 def _warp_matrices(p: np.ndarray) -> np.ndarray:
     """Affine warps (n, 3, 3) from parameters (n, 6) ``(u, v, u_x, u_y, v_x, v_y)``."""
     w = np.zeros((p.shape[0], 3, 3))
@@ -237,10 +260,9 @@ def _warp_matrices(p: np.ndarray) -> np.ndarray:
     return w
 
 
-def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarray,
-                top: np.ndarray, left: np.ndarray, patch: int, p0: np.ndarray, order: int = 5,
-                max_iter: int = 20, tol_px: float = 1e-3, max_step_px: float = 3.0,
-                pad: int = 0):
+def icgn_affine(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: np.ndarray,
+                patch: int, p0: np.ndarray, order: int = 5, max_iter: int = 20,
+                tol_px: float = 1e-3, max_step_px: float = 3.0, pad: int = 0):
     """Refine a batch of nodes by IC-GN with a first-order (affine, 6-parameter) shape function.
 
     The warp maps a reference patch point at ``(ξ, η)`` from the node centre to
@@ -254,8 +276,8 @@ def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarra
 
     Parameters
     ----------
-    ref, gx, gy, coef, top, left, patch, order, max_iter, max_step_px, pad
-        As for :func:`icgn_translation`.
+    kmat, coef, top, left, patch, order, max_iter, max_step_px, pad
+        As for :func:`icgn_translation` (``kmat`` is not modified).
     p0 : ndarray (n, 6)
         Start ``(u, v, u_x, u_y, v_x, v_y)``: displacement of the node centre (px) and its
         gradients (px/px).
@@ -277,10 +299,8 @@ def icgn_affine(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, coef: np.ndarra
     npx = patch * patch
     c = (patch - 1) / 2.0
     eta, xi = (a.ravel().astype(np.float32) - np.float32(c) for a in np.mgrid[0:patch, 0:patch])
-    f = _patches(ref, top, left, patch).reshape(n, npx)
+    f, fx, fy = kmat[:, 1], kmat[:, 2], kmat[:, 3]
     fz = f - f.mean(axis=1, keepdims=True)
-    fx = _patches(gx, top, left, patch).reshape(n, npx)
-    fy = _patches(gy, top, left, patch).reshape(n, npx)
     jac = np.stack([fx, fy, fx * xi, fx * eta, fy * xi, fy * eta], axis=1)  # (n, 6, P²)
     hess = np.matmul(jac, jac.transpose(0, 2, 1)).astype(np.float64)
     sj = jac.sum(axis=2, dtype=np.float64)

@@ -1,9 +1,12 @@
 """Eulerian-grid correlation of two images (paper §2.2, §3.3): search, refinement, statuses.
 
-Work runs on a pool of ``DicParams.n_workers`` threads (numpy, BLAS and OpenCV
-release the GIL): first the image-wide filters in horizontal strips, then the nodes in blocks of
-``DicParams.block`` — the seeds (every ``seed_step``-th node along x and y), then the nodes
-between them, started from the seeds and searched only when IC-GN does not confirm that start.
+Work runs on a pool of ``DicParams.n_workers`` threads (numpy, BLAS and OpenCV release the
+GIL): first the half-resolution search of the seeds (every ``seed_step``-th node along x and
+y), in blocks of ``DicParams.block``; then one grid row at a time, every node of the row by
+IC-GN from its seed's estimate or from the seeds around it, and an exhaustive search only
+where IC-GN does not confirm that start. Nothing image-sized is computed: the reference
+patches and their derivatives are filtered band by band for the nodes of each row (see
+:class:`_Images`).
 """
 
 from __future__ import annotations
@@ -14,12 +17,12 @@ from math import ceil
 from typing import Callable, Union
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
+from numpy.lib.stride_tricks import as_strided, sliding_window_view
 
 from ..errors import CancelledError, InputError
 from ..io.images import read_grey, read_image, to_grey
 from ._icgn import icgn_affine, icgn_translation
-from ._interp import gauss_kernel, mirror_pad, prefilter_kernel, sep_filter
+from ._interp import gauss_kernel, sep_filter
 from ._params import DicParams
 from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, OUTLIER, PERCENTILE, DicResult
 from ._search import parabola_offset, zncc_search
@@ -55,19 +58,24 @@ def grid_layout(height: int, width: int, params: DicParams) -> tuple[np.ndarray,
 
 
 def _grey(image, name: str) -> tuple[np.ndarray, float, float]:
-    """Grey float32 image (may share memory with ``image``: never modified), the threshold
-    scale of its bit depth and its mean (float64)."""
+    """Grey image the engine works on — 8-bit grey as it is, anything else float32 (may share
+    memory with ``image``: never modified) —, the threshold scale of its bit depth and its
+    mean (float64)."""
     a = np.asarray(image)
     if a.dtype == np.bool_ or not (np.issubdtype(a.dtype, np.integer)
                                     or np.issubdtype(a.dtype, np.floating)):
         raise InputError(f"{name} image has dtype {a.dtype}; expected uint8, uint16 or float")
     scale = 257.0 if a.dtype == np.uint16 else 1.0
-    g = to_grey(a)
+    g = np.ascontiguousarray(a) if a.dtype == np.uint8 and a.ndim == 2 else to_grey(a)
     return g, scale, _mean(g, name)
 
 
 def _mean(g: np.ndarray, name: str) -> float:
     # The float64 sum is finite exactly when every pixel is (no overflow from float32 values).
+    if g.dtype == np.uint8:  # (cannot hold a NaN; OpenCV's mean is one fast pass)
+        import cv2
+
+        return float(cv2.mean(g)[0]) if g.size else 0.0
     mean = float(g.mean(dtype=np.float64)) if g.size else 0.0
     if not np.isfinite(mean):
         raise InputError(f"{name} image contains NaN or infinite values")
@@ -120,102 +128,133 @@ def _initial_array(initial: Initial, x: np.ndarray, y: np.ndarray) -> np.ndarray
 
 
 class _Images:
-    """Pre-computed images shared (read-only) by the worker threads.
+    """What the worker threads share, read-only.
 
-    The separable filters run in horizontal strips on the thread pool (OpenCV's
-    ``sepFilter2D`` is single-threaded and releases the GIL); each strip reads ``halo`` extra
-    rows so that its rows equal those of the whole-image filter exactly.
+    The engine represents each image by its B-spline of degree ``interp_order`` *without* the
+    interpolating prefilter (a B-spline approximation: the coefficients are the pixels). That
+    representation low-passes like a Gaussian of σ = sqrt((n + 1)/12) px (0.71 px quintic),
+    the pre-smoothing that removes the near-Nyquist content interpolation cannot shift; and
+    since both images go through the same kernel, the registration keeps the alias
+    suppression of the quintic spline (the error of content at ω is β̂(ω + 2π)/β̂(ω) in both
+    schemes) at no image-wide cost: the deformed image is sampled straight from its pixels,
+    and the reference patches and their derivatives are 5-tap filters computed band by band
+    for the nodes that need them (:meth:`reference`). A ``smooth_sigma`` above that σ adds a
+    Gaussian of the difference (in quadrature) to both images first.
     """
 
-    def __init__(self, ref: np.ndarray, dfm: np.ndarray, params: DicParams, pool=None,
-                 means: tuple[float, float] | None = None):
+    def __init__(self, ref: np.ndarray, dfm: np.ndarray, params: DicParams,
+                 means: tuple[float, float]):
         import cv2
 
-        # Integer search on the images as given (read-only: the full-resolution search and
-        # the texture test subtract each window's own mean); IC-GN on the smoothed images
-        # (see DicParams.smooth_sigma). These and the half-resolution images are computed
-        # from the images centred on their global means, so that float32 sums keep their
-        # precision on 16-bit images with a large offset.
-        if means is None:
-            means = (ref.mean(dtype=np.float64), dfm.mean(dtype=np.float64))
-        mr, md = np.float32(means[0]), np.float32(means[1])
-        src_ref, src_dfm = ref, dfm
-        self.ref, self.dfm = ref, dfm
-        order = params.interp_order
-        sig = float(params.smooth_sigma)
-        self.order = order
+        from ._interp import bspline
+
+        order = self.order = params.interp_order
         pad = self.pad = order + 1
-        h, w = ref.shape
-        # The reference gradient is the derivative of the cubic-spline interpolant of the
-        # smoothed reference: after smoothing it equals the quintic one to < 1e-3 and it is
-        # cheaper (the IC-GN fixed point needs the interpolant of g, not of f).
-        # The smoothed deformed image at the pixels (= its interpolant there): the first IC-GN
-        # iteration from an integer start reads it instead of interpolating. Its B-spline
-        # coefficients are those of the interpolant. Both are mirror-extended by `pad` so the
-        # interpolant is defined up to the image border.
-        self.ref_s = np.empty_like(ref)
-        self.gx = np.empty_like(ref)
-        self.gy = np.empty_like(ref)
-        self.coef = np.empty((h + 2 * pad, w + 2 * pad), np.float32)
-        self.values = np.empty((h + 2 * pad, w + 2 * pad), np.float32)
-        # Reference: cubic B-spline coefficients of the smoothed image (one separable filter),
-        # then its interpolant and the two derivatives at the pixels (3-tap filters each).
-        kg = gauss_kernel(sig)
-        kc3 = np.convolve(kg, prefilter_kernel(3)).astype(np.float32)
-        b3 = np.array([1.0, 4.0, 1.0], np.float32) / 6  # β3 at −1, 0, 1
-        d3 = np.array([-0.5, 0.0, 0.5], np.float32)  # β3' as a correlation kernel
-        kc = prefilter_kernel(order)
-        hg, hc = kg.size // 2, kc.size // 2
-        halo_ref = kc3.size // 2 + 1
-        halo_dfm = hg + hc
-
-        def strip(a, b):
-            lo, hi = max(a - halo_ref, 0), min(b + halo_ref, h)
-            src = src_ref[lo:hi] - mr
-            keep = slice(a - lo, b - lo)
-            c3 = sep_filter(src, kc3, kc3)
-            self.ref_s[a:b] = sep_filter(c3, b3, b3)[keep] if sig > 0 else src[keep]
-            self.gx[a:b] = sep_filter(c3, d3, b3)[keep]
-            self.gy[a:b] = sep_filter(c3, b3, d3)[keep]
-            del c3
-            lo, hi = max(a - halo_dfm, 0), min(b + halo_dfm, h)
-            src = src_dfm[lo:hi] - md
-            keep = slice(a - lo, b - lo)
-            ds = sep_filter(src, kg, kg) if sig > 0 else src
-            self.values[pad + a:pad + b, pad:pad + w] = ds[keep]
-            self.coef[pad + a:pad + b, pad:pad + w] = sep_filter(ds, kc, kc)[keep]
-
+        self.patch = params.patch
+        extra = _extra_sigma(params)
+        if ref.dtype != np.uint8 or dfm.dtype != np.uint8 or extra > 0:
+            # Float32 centred on the global means: float32 sums keep their precision on 16-bit
+            # images with a large offset.
+            k = gauss_kernel(extra) if extra > 0 else None
+            ref, dfm = (_centred(a, m, k) for a, m in ((ref, means[0]), (dfm, means[1])))
+        self.ref, self.dfm = ref, dfm
+        self.coef = cv2.copyMakeBorder(dfm, pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
+        taps = np.arange(-(order // 2), order // 2 + 1, dtype=np.float64)
+        self.kb = bspline(taps, order).astype(np.float32)  # β at the integers
+        self.kd = (-bspline(taps, order, 1)).astype(np.float32)  # d/dx as a correlation
+        self.halo = order // 2
         self.coarse = params.coarse_levels == 1 and params.patch // 2 >= 11
         if self.coarse:
-            h2, w2 = h // 2, w // 2
+            h2, w2 = ref.shape[0] // 2, ref.shape[1] // 2
+            # exact 2×2 block means (rounded for 8-bit images: only the integer peak is used)
+            self.ref2, self.dfm2 = (cv2.resize(np.ascontiguousarray(a[:2 * h2, :2 * w2]),
+                                               (w2, h2), interpolation=cv2.INTER_AREA)
+                                    for a in (ref, dfm))
 
-            def half(a):  # exact 2×2 block mean
-                return cv2.resize(np.ascontiguousarray(a[:2 * h2, :2 * w2]), (w2, h2),
-                                  interpolation=cv2.INTER_AREA)
+    def reference(self, top: np.ndarray, left: np.ndarray, with_texture: bool = True):
+        """``kmat`` (n, 4, P²) of the nodes' reference patches (see
+        :func:`._icgn.icgn_translation`) and the standard deviation of each patch's pixels.
 
-            def coarse():  # (2×2 means of the input, centred: the mean is linear)
-                self.ref2 = half(src_ref) - mr
-                self.dfm2 = half(src_dfm) - md
-        n_strips = max(1, min(h // 64, 4 * params.n_workers))
-        edges = np.linspace(0, h, n_strips + 1).round().astype(int)
-        tasks = [(strip, (a, b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-        if self.coarse:
-            tasks.insert(0, (coarse, ()))
-        if pool is None or params.n_workers == 1:
-            for fn, args in tasks:
-                fn(*args)
-        else:
-            for fut in [pool.submit(fn, *args) for fn, args in tasks]:
-                fut.result()
-        for dst in (self.coef, self.values):
-            mirror_pad(dst, pad)
+        The filters run on one band of image rows per distinct ``top`` (a grid row), over the
+        columns its nodes cover plus the filter's halo, so nothing image-sized is allocated.
+        """
+        import cv2
+
+        n, p, hb = top.size, self.patch, self.halo
+        h, w = self.ref.shape
+        kmat = np.empty((n, 4, p * p), np.float32)
+        kmat[:, 0] = 1.0
+        std = np.empty(n)
+        border = cv2.BORDER_REFLECT_101
+        for t in np.unique(top).tolist():
+            k = np.flatnonzero(top == t)
+            lk = left[k]
+            l0, l1 = int(lk.min()), int(lk.max()) + p
+            r0, c0 = max(t - hb, 0), max(l0 - hb, 0)
+            src = self.ref[r0:min(t + p + hb, h), c0:min(l1 + hb, w)]
+            oy, ox = t - r0, lk - c0
+            # the nodes of a grid row are usually a run of equally spaced patches: write them
+            # into K in one copy, through a strided view of the band
+            run = k.size > 1 and k[-1] - k[0] == k.size - 1 and np.all(np.diff(ox) == ox[1] - ox[0])
+            for row, kx, ky in ((1, self.kb, self.kb), (2, self.kd, self.kb),
+                                (3, self.kb, self.kd)):
+                band = cv2.sepFilter2D(src, cv2.CV_32F, kx, ky, borderType=border)
+                if run:
+                    dst = kmat[k[0]:k[-1] + 1, row].reshape(k.size, p, p)
+                    view = band[oy:oy + p, ox[0]:]
+                    dst[...] = as_strided(view, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
+                                                                 view.strides[0], 4))
+                else:
+                    kmat[k, row] = sliding_window_view(band, (p, p))[oy, ox].reshape(k.size,
+                                                                                     -1)
+            if with_texture:  # of the pixels as given: box sums of one band, float64
+                s1, s2 = cv2.integral2(np.ascontiguousarray(self.ref[t:t + p, l0:l1]),
+                                       sdepth=cv2.CV_64F, sqdepth=cv2.CV_64F)
+                c = lk - l0
+                box = [a[p, c + p] - a[0, c + p] - a[p, c] + a[0, c] for a in (s1, s2)]
+                var = (box[1] - box[0] ** 2 / (p * p)) / (p * p)
+                std[k] = np.sqrt(np.maximum(var, 0.0))
+        return kmat, std
 
 
-def _refine(img: _Images, top, left, p: DicParams, u0, v0, iters):
-    # Coefficients are padded by img.pad: shift the patch origin accordingly.
+    def values(self, top, left, start):
+        """The deformed image's interpolant at the integer pixels of the band the patches at
+        the integer shifts ``start`` (n, 2) cover: ``(band, row0, col0)`` for
+        :func:`._icgn.icgn_translation` (one 5-tap filter instead of interpolating)."""
+        import cv2
+
+        p, pad, hb = self.patch, self.pad, self.halo
+        hp, wp = self.coef.shape
+        # rows and columns of coef (padded) the patches read, plus the filter's halo
+        y0 = max(int((top + start[:, 1]).min()) + pad - hb, 0)
+        y1 = min(int((top + start[:, 1]).max()) + p + pad + hb, hp)
+        x0 = max(int((left + start[:, 0]).min()) + pad - hb, 0)
+        x1 = min(int((left + start[:, 0]).max()) + p + pad + hb, wp)
+        if y1 - y0 <= 2 * hb or x1 - x0 <= 2 * hb:
+            return None
+        band = cv2.sepFilter2D(self.coef[y0:y1, x0:x1], cv2.CV_32F, self.kb, self.kb,
+                               borderType=cv2.BORDER_REFLECT_101)
+        return band, y0 - pad, x0 - pad
+
+
+def _extra_sigma(p: DicParams) -> float:
+    """σ (px) of the Gaussian added to the B-spline's own smoothing (0: none)."""
+    own = np.sqrt((p.interp_order + 1) / 12.0)
+    extra = float(np.sqrt(max(float(p.smooth_sigma) ** 2 - own ** 2, 0.0)))
+    return extra if extra > 0.05 else 0.0
+
+
+def _centred(a: np.ndarray, mean: float, kernel) -> np.ndarray:
+    out = np.subtract(a, np.float32(mean), dtype=np.float32)
+    if kernel is not None:
+        out = sep_filter(out, kernel, kernel)
+    return out
+
+
+def _refine(img: _Images, kmat, top, left, p: DicParams, u0, v0, iters, values=None):
     u, v, ncc, sigma, ok = icgn_translation(
-        img.ref_s, img.gx, img.gy, img.coef, top, left, p.patch, u0, v0, order=img.order,
-        max_iter=iters, tol_px=p.tol_px, pad=img.pad, values=img.values)
+        kmat, img.coef, top, left, p.patch, u0, v0, order=img.order, max_iter=iters,
+        tol_px=p.tol_px, pad=img.pad, values=values)
     return u, v, ncc, sigma * _sigma_inflation(p), ok
 
 
@@ -242,7 +281,7 @@ def _subpixel_peak(surf, dy, dx, sdy, sdx, radius):
 
 
 def _full_search(img: _Images, p: DicParams, top, left, radius, sdy, sdx):
-    """Full-resolution ZNCC search + parabola: (u, v, found)."""
+    """Full-resolution ZNCC search + parabola: (u, v, found, at_border)."""
     dy, dx, peak, surf, border = zncc_search(img.ref, img.dfm, top, left, p.patch, radius, sdy,
                                              sdx)
     u, v = _subpixel_peak(surf, dy, dx, sdy, sdx, radius)
@@ -250,7 +289,8 @@ def _full_search(img: _Images, p: DicParams, top, left, radius, sdy, sdx):
 
 
 def _coarse_search(img: _Images, p: DicParams, top, left, init):
-    """Search on the half-resolution images → full-resolution (u, v, found), parabola-refined."""
+    """Search on the half-resolution images → full-resolution (u, v) parabola estimate, peak
+    NCC, at_border and the integer peak (2 dx, 2 dy); NaN/−inf where no shift was valid."""
     pc = p.patch // 2
 
     def origin(corner, size):
@@ -265,7 +305,9 @@ def _coarse_search(img: _Images, p: DicParams, top, left, init):
     dy, dx, peak, surf, border = zncc_search(img.ref2, img.dfm2, origin(top, h2),
                                              origin(left, w2), pc, radius, sdy, sdx)
     u, v = _subpixel_peak(surf, dy, dx, sdy, sdx, radius)
-    return 2.0 * u, 2.0 * v, np.isfinite(peak), border, 2 * dx, 2 * dy
+    found = np.isfinite(peak)
+    return (np.where(found, 2.0 * u, np.nan), np.where(found, 2.0 * v, np.nan), peak, border,
+            2 * dx, 2 * dy)
 
 
 def _unmeasured(n: int):
@@ -274,110 +316,92 @@ def _unmeasured(n: int):
     return u, v, ncc, sigma, np.full(n, OK, dtype=np.int8)
 
 
-def _match_block(img: _Images, p: DicParams, top, left, init, texture_min):
-    """Measure one batch of nodes; returns u, v, ncc, sigma, status codes."""
+def _measure(img: _Images, p: DicParams, top, left, init, start, coarse, texture_min):
+    """Measure one batch of nodes (one grid row); returns u, v, ncc, sigma, status codes.
+
+    ``start`` (n, 2): where IC-GN starts (the node's own half-resolution estimate or the
+    seeds' prediction; NaN: none). A node IC-GN does not confirm there — not converged, NCC
+    below ``ncc_min``, off the image or more than ``search`` + 1 px from ``init`` — is searched
+    exhaustively at full resolution around ``init`` and refined again from that peak.
+    ``coarse`` (n, 2): the integer half-resolution peak (parabola refinement only; NaN: none).
+    """
     n = top.size
     u, v, ncc, sigma, status = _unmeasured(n)
-    # Texture: standard deviation of the reference patch, as given (not smoothed).
-    flat = _texture(img, p, top, left) < texture_min
+    kmat, texture = img.reference(top, left)
+    flat = texture < texture_min  # standard deviation of the patch as given
     status[flat] = NO_TEXTURE
     sel = np.flatnonzero(~flat)
     if sel.size == 0:
         return u, v, ncc, sigma, status
-    top, left, init = top[sel], left[sel], init[sel]
-    start = np.rint(init).astype(np.int64)
+    if sel.size < n:
+        top, left, init, kmat = top[sel], left[sel], init[sel], kmat[sel]
+        start = start[sel]
+        coarse = coarse[sel]
+    m = sel.size
+    istart = np.rint(init).astype(np.int64)
+    found = np.ones(m, bool)
+    border = np.zeros(m, bool)
     if p.refine == "icgn":
-        if img.coarse:
-            u0, v0, found, border, _, _ = _coarse_search(img, p, top, left, init)
-        else:
-            u0, v0, found, border = _full_search(img, p, top, left, p.search, start[:, 1],
-                                                 start[:, 0])
-        pu = np.where(found, u0, init[:, 0])  # parabola estimate, kept for failures
-        pv = np.where(found, v0, init[:, 1])
-        # Integer start (IC-GN converges from ±1 px; the first iteration is then a plain read).
-        su, sv, sn, ss, ok = _refine(img, top, left, p, np.rint(pu), np.rint(pv), p.max_iter)
-        if not img.coarse:  # diverged: report the parabola estimate (status low_ncc)
-            su[~ok], sv[~ok] = pu[~ok], pv[~ok]
-        retry = np.flatnonzero(~ok | ~(sn >= p.ncc_min)) if img.coarse else np.array([], int)
-        if retry.size:  # the half-resolution search may have failed: search exhaustively
+        su, sv, sn, ss = (np.full(m, np.nan) for _ in range(4))
+        ok = np.zeros(m, bool)
+        have = np.isfinite(start[:, 0])
+        if have.any():
+            part = not have.all()
+            ks = kmat[have] if part else kmat
+            th, lh = (top[have], left[have]) if part else (top, left)
+            st = np.rint(start[have])
+            ru, rv, rn, rs, rok = _refine(img, ks, th, lh, p, st[:, 0], st[:, 1], p.max_iter,
+                                          img.values(th, lh, st))
+            su[have], sv[have], sn[have], ss[have], ok[have] = ru, rv, rn, rs, rok
+        with np.errstate(invalid="ignore"):
+            good = (ok & (sn >= p.ncc_min) & _inside(img.dfm.shape, top, left, p.patch, su, sv)
+                    & (np.abs(su - init[:, 0]) <= p.search + 1)
+                    & (np.abs(sv - init[:, 1]) <= p.search + 1))
+        ok &= good
+        retry = np.flatnonzero(~good)
+        if retry.size:  # no start, or not confirmed: search exhaustively
             fu, fv, f_found, f_border = _full_search(img, p, top[retry], left[retry], p.search,
-                                                     start[retry, 1], start[retry, 0])
-            ru, rv, rn, rs, rok = _refine(img, top[retry], left[retry], p, np.rint(fu),
-                                          np.rint(fv), p.max_iter)
-            better = rok & (~ok[retry] | (rn > np.nan_to_num(sn[retry], nan=-2.0)))
+                                                     istart[retry, 1], istart[retry, 0])
+            ru, rv, rn, rs, rok = _refine(img, kmat[retry], top[retry], left[retry], p,
+                                          np.rint(fu), np.rint(fv), p.max_iter)
+            had = have[retry]
+            better = rok | ~had
             k = retry[better]
-            su[k], sv[k], sn[k], ss[k], ok[k] = ru[better], rv[better], rn[better], \
-                rs[better], True
-            found = found.copy()
-            found[retry] |= f_found
-            border = border.copy()
+            su[k], sv[k], sn[k], ss[k], ok[k] = (a[better] for a in (ru, rv, rn, rs, rok))
+            found[retry] = f_found
             border[retry] = f_border
             # Still failed: keep the parabola estimate of the exhaustive search (low_ncc).
             still = ~ok[retry] & f_found
             su[retry[still]], sv[retry[still]] = fu[still], fv[still]
         failed = ~ok
     else:  # parabola on the full-resolution NCC surface
-        if img.coarse:  # integer peak from the pyramid, then ±2 px at full resolution
-            _, _, _, border, cdx, cdy = _coarse_search(img, p, top, left, init)
-            su, sv, found, b2 = _full_search(img, p, top, left, 2, cdy, cdx)
-            border = border | b2
-        else:
-            su, sv, found, border = _full_search(img, p, top, left, p.search, start[:, 1],
-                                                 start[:, 0])
+        cs = coarse
+        from_coarse = np.isfinite(cs[:, 0])
+        su, sv = np.full(m, np.nan), np.full(m, np.nan)
+        for k, radius, centre in ((np.flatnonzero(from_coarse), 2, cs),
+                                  (np.flatnonzero(~from_coarse), p.search, istart)):
+            if k.size:  # ±2 px around the half-resolution peak, or the whole search range
+                c = centre[k].astype(np.int64)
+                su[k], sv[k], found[k], border[k] = _full_search(img, p, top[k], left[k],
+                                                                 radius, c[:, 1], c[:, 0])
         # NCC and σ of the parabola's estimate, evaluated like IC-GN's (no iteration).
-        _, _, sn, ss, _ = _refine(img, top, left, p, su, sv, 1)
+        _, _, sn, ss, _ = _refine(img, kmat, top, left, p, su, sv, 1)
         failed = ~np.isfinite(sn)
-    st = np.full(sel.size, OK, dtype=np.int8)
+    stc = np.full(m, OK, dtype=np.int8)
     low = failed | ~(sn >= p.ncc_min)
     # A poor match whose search was cut by the image border: the patch has left the image.
     edge = ~found | ~_inside(img.dfm.shape, top, left, p.patch, su, sv) | (low & border)
-    st[low] = LOW_NCC
-    st[edge] = EDGE
+    stc[low] = LOW_NCC
+    stc[edge] = EDGE
     for a in (su, sv, sn, ss):
         a[edge] = np.nan
-    u[sel], v[sel], ncc[sel], sigma[sel], status[sel] = su, sv, sn, ss, st
+    u[sel], v[sel], ncc[sel], sigma[sel], status[sel] = su, sv, sn, ss, stc
     return u, v, ncc, sigma, status
 
 
-def _texture(img: _Images, p: DicParams, top, left) -> np.ndarray:
-    """Standard deviation of each reference patch as given (not smoothed), grey levels."""
-    # (float32 is enough: the deviations are taken from each patch's own mean first.)
-    t = sliding_window_view(img.ref, (p.patch, p.patch))[top, left].reshape(top.size, -1)
-    t -= t.mean(axis=1, keepdims=True)
-    return np.sqrt(np.einsum("ni,ni->n", t, t, dtype=np.float64) / t.shape[1])
-
-
-def _match_seeded(img: _Images, p: DicParams, top, left, init, pred, texture_min):
-    """Nodes between the seeds: IC-GN from the predicted displacement ``pred`` (n, 2) (NaN:
-    none); nodes it does not confirm go through :func:`_match_block` (the search)."""
-    n = top.size
-    u, v, ncc, sigma, status = _unmeasured(n)
-    flat = _texture(img, p, top, left) < texture_min
-    status[flat] = NO_TEXTURE
-    accept = np.zeros(n, bool)
-    sel = np.flatnonzero(~flat & np.isfinite(pred[:, 0]))
-    if sel.size:
-        su, sv, sn, ss, ok = _refine(img, top[sel], left[sel], p, np.rint(pred[sel, 0]),
-                                     np.rint(pred[sel, 1]), p.max_iter)
-        with np.errstate(invalid="ignore"):
-            good = (ok & (sn >= p.ncc_min)
-                    & _inside(img.dfm.shape, top[sel], left[sel], p.patch, su, sv)
-                    & (np.abs(su - init[sel, 0]) <= p.search + 1)
-                    & (np.abs(sv - init[sel, 1]) <= p.search + 1))
-        k = sel[good]
-        u[k], v[k], ncc[k], sigma[k] = su[good], sv[good], sn[good], ss[good]
-        accept[k] = True
-    rest = np.flatnonzero(~flat & ~accept)
-    if rest.size:
-        out = _match_block(img, p, top[rest], left[rest], init[rest], texture_min)
-        for a, b in zip((u, v, ncc, sigma, status), out):
-            a[rest] = b
-    return u, v, ncc, sigma, status
-
-
-def _predict(idx, rows, cols, step, u, v, status):
-    """Median displacement (n, 2) of the ok seeds at the corners of the seed cell of each node
-    ``idx`` (grid row-major, ``rows`` × ``cols``); NaN where there is none."""
+def _predict(idx, rows, cols, step, cu, cv, good):
+    """Median displacement (n, 2) of the ``good`` seeds at the corners of the seed cell of
+    each node ``idx`` (grid row-major, ``rows`` × ``cols``); NaN where there is none."""
     r, c = idx // cols, idx % cols
     r0, c0 = r - r % step, c - c % step
     cand = []
@@ -385,12 +409,12 @@ def _predict(idx, rows, cols, step, u, v, status):
         for cc in (c0, c0 + step):
             valid = (rr < rows) & (cc < cols)
             j = np.where(valid, rr * cols + cc, 0)
-            cand.append(np.where(valid & (status[j] == OK), j, -1))
+            cand.append(np.where(valid & good[j], j, -1))
     cand = np.stack(cand, axis=1)
     have = cand >= 0
     some = have.any(axis=1)
     out = np.full((idx.size, 2), np.nan)
-    for col, a in enumerate((u, v)):
+    for col, a in enumerate((cu, cv)):
         vals = np.where(have, a[np.maximum(cand, 0)], np.nan)[some]
         out[some, col] = _nanmedian_rows(vals)
     return out
@@ -415,7 +439,8 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
     ----------
     reference, deformed : ndarray
         (H, W) grey or (H, W, 3|4) colour (BGR[A], as OpenCV reads), uint8, uint16 or float,
-        same size. Arrays are indexed ``[row, col]``.
+        same size. Arrays are indexed ``[row, col]``. 8-bit grey images are used as they
+        are (no copy).
     params : DicParams, optional
         Grid, search and filter settings (px); default ``DicParams()``.
     mask : ndarray (H, W) bool, optional
@@ -451,7 +476,8 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
 
 
 def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0):
-    """:func:`match_grid` on float32 grey images (``scale``: 257 for 16-bit sources)."""
+    """:func:`match_grid` on grey images (uint8 or float32; ``scale``: 257 for 16-bit
+    sources)."""
     if params is None:
         params = DicParams()
     if not isinstance(params, DicParams):
@@ -489,54 +515,59 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
         inside = mask[np.floor(y + 0.5).astype(int), np.floor(x + 0.5).astype(int)]
         status[~inside] = MASKED
         todo &= inside
+
     def report(pct):
         if progress is not None:
             progress(float(pct))
 
+    def check():
+        if is_cancelled is not None and is_cancelled():
+            raise CancelledError("image correlation cancelled")
+
     report(0)
     idx = np.flatnonzero(todo)
     if idx.size:
-        done = 0
-        tmin = params.texture_min * scale
-
-        def run(fn, b, *extra):
-            if is_cancelled is not None and is_cancelled():
-                raise CancelledError("image correlation cancelled")
-            return b, fn(img, params, top[b], left[b], init[b], *extra, tmin)
-
-        def run_all(pool, nodes, fn, *extra):
-            nonlocal done
-            futures = [pool.submit(run, fn, nodes[i:i + params.block],
-                                   *(e[i:i + params.block] for e in extra))
-                       for i in range(0, nodes.size, params.block)]
-            try:
-                for fut in as_completed(futures):
-                    b, (bu, bv, bn, bs, bst) = fut.result()
-                    u[b], v[b], ncc[b], sigma[b], status[b] = bu, bv, bn, bs, bst
-                    done += b.size
-                    report(5 + 94 * done / idx.size)
-                    if is_cancelled is not None and is_cancelled():
-                        raise CancelledError("image correlation cancelled")
-            except BaseException:
-                for f in futures:
-                    f.cancel()
-                raise
-
         with ThreadPoolExecutor(max_workers=params.n_workers) as pool:
-            img = _Images(ref, dfm, params, pool, means)
-            report(5)
-            step = params.seed_step
-            if params.refine == "icgn" and img.coarse and step > 1:
-                # Seeds (every step-th node along x and y) are searched; the nodes between
-                # them start from the seeds around them (see DicParams.seed_step).
+            img = _Images(ref, dfm, params, means)
+            start = np.full((n, 2), np.nan)
+            coarse = np.full((n, 2), np.nan)
+            if img.coarse:  # half-resolution search of the seeds (or of every node)
+                step = params.seed_step if params.refine == "icgn" else 1
                 seed = ((idx // cols) % step == 0) & ((idx % cols) % step == 0)
-                run_all(pool, idx[seed], _match_block)
+                seeds = idx[seed]
+
+                def search(b):
+                    check()
+                    return b, _coarse_search(img, params, top[b], left[b], init[b])
+
+                good = np.zeros(n, bool)
+                for b, (cu, cv, peak, _, cdx, cdy) in _map(pool, search, seeds, params.block):
+                    start[b, 0], start[b, 1] = cu, cv
+                    coarse[b, 0] = np.where(np.isfinite(cu), cdx, np.nan)
+                    coarse[b, 1] = np.where(np.isfinite(cu), cdy, np.nan)
+                    good[b] = peak >= params.ncc_min
+                report(15)
                 others = idx[~seed]
                 if others.size:
-                    run_all(pool, others, _match_seeded,
-                            _predict(others, rows, cols, step, u, v, status))
-            else:
-                run_all(pool, idx, _match_block)
+                    start[others] = _predict(others, rows, cols, step, start[:, 0],
+                                             start[:, 1], good)
+            tmin = params.texture_min * scale
+            done = 0
+
+            def measure(b):
+                check()
+                return b, _measure(img, params, top[b], left[b], init[b], start[b], coarse[b],
+                                   tmin)
+
+            # one unit of work per grid row: its reference band is filtered once
+            row_of = idx // cols
+            cuts = np.flatnonzero(np.diff(row_of)) + 1
+            units = np.split(idx, cuts)
+            for b, (bu, bv, bn, bs, bst) in _map(pool, measure, units):
+                u[b], v[b], ncc[b], sigma[b], status[b] = bu, bv, bn, bs, bst
+                done += b.size
+                report(15 + 84 * done / idx.size)
+                check()
             if params.shape == "affine":
                 affine = _affine_pass(img, params, pool, top, left, u, v, ncc, sigma, status,
                                       rows, cols, is_cancelled)
@@ -546,6 +577,21 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
     return DicResult(x=x.astype(np.float64), y=y.astype(np.float64), u=u, v=v, ncc=ncc,
                      sigma=sigma, status_code=status, shape=(rows, cols), params=params,
                      seconds=time.perf_counter() - t0, extra=extra)
+
+
+def _map(pool, fn, items, block: int | None = None):
+    """``fn`` over ``items`` (a list of index arrays, or one array cut into ``block``-sized
+    pieces) on the pool; yields the results as they complete, cancels the rest on error."""
+    if block is not None:
+        items = [items[i:i + block] for i in range(0, items.size, block)]
+    futures = [pool.submit(fn, b) for b in items]
+    try:
+        for fut in as_completed(futures):
+            yield fut.result()
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        raise
 
 
 def _neighbour_gradients(u, v, good, rows, cols, spacing) -> np.ndarray:
@@ -591,9 +637,10 @@ def _affine_pass(img: _Images, p: DicParams, pool, top, left, u, v, ncc, sigma, 
         if is_cancelled is not None and is_cancelled():
             raise CancelledError("image correlation cancelled")
         p0 = np.column_stack([u[b], v[b], grads[b]])
-        pa, na, sa, oka = icgn_affine(img.ref_s, img.gx, img.gy, img.coef, top[b], left[b],
-                                      p.patch, p0, order=img.order, max_iter=p.max_iter,
-                                      tol_px=p.tol_px, pad=img.pad)
+        kmat, _ = img.reference(top[b], left[b], with_texture=False)
+        pa, na, sa, oka = icgn_affine(kmat, img.coef, top[b], left[b], p.patch, p0,
+                                      order=img.order, max_iter=p.max_iter, tol_px=p.tol_px,
+                                      pad=img.pad)
         return b, pa, na, sa * _sigma_inflation(p), oka
 
     futures = [pool.submit(one, cand[i:i + p.block]) for i in range(0, cand.size, p.block)]
@@ -665,9 +712,11 @@ def median_test(u, v, good, shape, threshold: float = 2.0, eps_px: float = 0.1,
 
 
 def _sigma_inflation(p: DicParams) -> float:
-    # The Gaussian pre-smoothing correlates the residuals over ≈ 4πσ² px, so the patch holds
-    # that many times fewer independent residuals than pixels: inflate the variance by it.
-    return float(np.sqrt(max(1.0, 4.0 * np.pi * float(p.smooth_sigma) ** 2)))
+    # The smoothing (the B-spline's own, σ² = (n + 1)/12, and any extra Gaussian) correlates
+    # the residuals over ≈ 4πσ² px, so the patch holds that many times fewer independent
+    # residuals than pixels: inflate the variance by it.
+    s2 = (p.interp_order + 1) / 12.0 + _extra_sigma(p) ** 2
+    return float(np.sqrt(max(1.0, 4.0 * np.pi * s2)))
 
 
 def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=None,

@@ -45,8 +45,9 @@ def read_grey(path) -> tuple[np.ndarray, float]:
 
     Returns
     -------
-    grey : ndarray (H, W) float32
-        :func:`to_grey` of the file's pixels (original scale).
+    grey : ndarray (H, W) uint8 or float32
+        An 8-bit grey file as decoded (no copy); anything else :func:`to_grey` of the file's
+        pixels (float32, original scale).
     scale : float
         257 for a 16-bit file, else 1: the factor that maps 8-bit grey-level thresholds to the
         file's scale.
@@ -61,6 +62,8 @@ def read_grey(path) -> tuple[np.ndarray, float]:
                                       or np.issubdtype(img.dtype, np.floating)):
         raise InputError(f"{path}: pixels of type {img.dtype}; expected 8/16-bit or float")
     scale = 257.0 if img.dtype == np.uint16 else 1.0
+    if img.dtype == np.uint8 and img.ndim == 2:
+        return img, scale
     return to_grey(img), scale
 
 
