@@ -19,7 +19,11 @@ from ..diphorm_qgis.compat import NUMBER_DOUBLE, NUMBER_INTEGER, SOURCE_VECTOR_P
 from ..diphorm_qgis.styles import style_output
 from .algorithm import DiphormAlgorithm
 
+# The choices of core.dic (DicParams), spelled here so that loading the plugin imports no numpy;
+# tests/qgis checks that they are the core's.
 REFINE_METHODS = ("icgn", "parabola")
+SHAPES = ("translation", "affine")
+SIMILARITIES = ("ncc", "gradient")
 MOTION_MODELS = ("rotation", "homography", "similarity", "translation")
 
 
@@ -46,10 +50,19 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
         "of square patches and a sub-pixel refinement (inverse-compositional Gauss–Newton, free "
         "of pixel locking; the 3-point parabola is kept for comparison).\n\n"
         "Displacements are in pixels: u along +x (right), v along +y (down). A node whose best "
-        "NCC is below the threshold gets status 'low_ncc', one whose displacement modulus is "
-        "above the given percentile of the valid nodes gets 'percentile' (paper defaults: 40 px "
-        "patches, NCC ≥ 0.70, 99th percentile); nodes outside the mask are 'masked', too close "
-        "to the border 'edge', on texture-less ground 'no_texture'. Rows are never removed.\n\n"
+        "NCC is below the threshold gets status 'low_ncc'; one that disagrees with its 8 grid "
+        "neighbours (normalised median test, Westerweel & Scarano 2005: its difference from "
+        "their median is more than the threshold times their spread) gets 'outlier'; nodes "
+        "outside the mask are 'masked', too close to the border 'edge', on texture-less ground "
+        "'no_texture'. Rows are never removed. The paper's global filter (status "
+        "'percentile': modulus above the 99th percentile of the valid nodes) is off by default, "
+        "as in the command line: it removes the fastest real motion; set the percentile to 99 "
+        "to apply it.\n\n"
+        "Options: the shape function 'affine' lets the displacement change linearly across a "
+        "patch (slide rims, scarps; only nodes whose neighbours show strain are refined that "
+        "way); the similarity 'gradient' correlates the band-passed Laplacian of the "
+        "log-intensity instead of the grey levels, for photos taken at other hours, under "
+        "moving shadows or on wet rock.\n\n"
         "With a stable-anchor mask (bedrock, walls), the camera's own motion is measured there "
         "and removed from every node, position by position: with the camera file, as the "
         "camera turning by three small angles (rotation model, exact whatever the distance of "
@@ -77,6 +90,9 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
     NCC_MIN = "NCC_MIN"
     PERCENTILE = "PERCENTILE"
     REFINE = "REFINE"
+    SHAPE = "SHAPE"
+    SIMILARITY = "SIMILARITY"
+    MEDIAN_THRESHOLD = "MEDIAN_THRESHOLD"
     OUTPUT_NODES = "OUTPUT_NODES"
     OUTPUT_MAGNITUDE = "OUTPUT_MAGNITUDE"
 
@@ -110,11 +126,25 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
             self.NCC_MIN, self.tr("Minimum NCC"), NUMBER_DOUBLE,
             0.70, minValue=-1.0, maxValue=1.0))
         self.addParameter(QgsProcessingParameterNumber(
-            self.PERCENTILE, self.tr("Percentile filter on the modulus (100 = off)"),
-            NUMBER_DOUBLE, 99.0, minValue=0.0, maxValue=100.0))
+            self.MEDIAN_THRESHOLD, self.tr("Median test threshold: a node further from the "
+                                           "median of its 8 neighbours than this many times "
+                                           "their spread is an 'outlier' (0 = off)"),
+            NUMBER_DOUBLE, 2.0, minValue=0.0))
+        self.addParameter(QgsProcessingParameterNumber(
+            self.PERCENTILE, self.tr("The paper's percentile filter on the modulus (paper: 99; "
+                                     "100 = off)"),
+            NUMBER_DOUBLE, 100.0, minValue=0.0, maxValue=100.0))
         self.addParameter(QgsProcessingParameterEnum(
             self.REFINE, self.tr("Sub-pixel refinement"), options=list(REFINE_METHODS),
             defaultValue=0))
+        self.addParameter(QgsProcessingParameterEnum(
+            self.SHAPE, self.tr("Shape function (affine: the displacement may change across "
+                                "a patch, for slide rims and scarps)"),
+            options=list(SHAPES), defaultValue=0))
+        self.addParameter(QgsProcessingParameterEnum(
+            self.SIMILARITY, self.tr("Similarity (gradient: for photos of other hours, moving "
+                                     "shadows, wet rock)"),
+            options=list(SIMILARITIES), defaultValue=0))
         nodes = QgsProcessingParameterVectorDestination(
             self.OUTPUT_NODES, self.tr("Displacement nodes"), SOURCE_VECTOR_POINT)
         nodes.setSupportsNonFileBasedOutput(False)  # core writes the GeoPackage itself
@@ -143,6 +173,9 @@ class ImageDisplacementAlgorithm(DiphormAlgorithm):
             ncc_min=self.parameterAsDouble(parameters, self.NCC_MIN, context),
             percentile=self.parameterAsDouble(parameters, self.PERCENTILE, context),
             refine=REFINE_METHODS[self.parameterAsEnum(parameters, self.REFINE, context)],
+            shape=SHAPES[self.parameterAsEnum(parameters, self.SHAPE, context)],
+            similarity=SIMILARITIES[self.parameterAsEnum(parameters, self.SIMILARITY, context)],
+            median_threshold=self.parameterAsDouble(parameters, self.MEDIAN_THRESHOLD, context),
         )
         nodes_path = self.parameterAsOutputLayer(parameters, self.OUTPUT_NODES, context)
         if Path(nodes_path).suffix.lower() != ".gpkg":

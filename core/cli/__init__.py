@@ -74,7 +74,9 @@ def _json_default(o):
     return str(o)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every command, or of the command ``only`` alone (its module is then the
+    only one imported: a command pays for no other's imports)."""
     parser = argparse.ArgumentParser(
         prog="diphorm",
         description="DIPHORM: dense 3D displacement maps of landslides from fixed cameras.",
@@ -87,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--quiet", action="store_true", help="no progress on stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMAND_MODULES:
+    for name in COMMAND_MODULES if only is None else (only,):
         module = importlib.import_module(f"{__name__}.{name}")
         module.register(sub, common)
     return parser
@@ -95,7 +97,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point of the ``diphorm`` console script; returns the exit status."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # The command is the first word that is not an option (the top level has no option with
+    # a value); with none, or an unknown one, every command is registered (help, errors).
+    word = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(word if word in COMMAND_MODULES else None)
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     try:

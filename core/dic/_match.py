@@ -559,10 +559,9 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
                 return b, _measure(img, params, top[b], left[b], init[b], start[b], coarse[b],
                                    tmin)
 
-            # one unit of work per grid row: its reference band is filtered once
-            row_of = idx // cols
-            cuts = np.flatnonzero(np.diff(row_of)) + 1
-            units = np.split(idx, cuts)
+            # units of whole grid rows (each row's reference band is filtered once), of at
+            # least `block` nodes
+            units = _row_units(idx, cols, params.block)
             for b, (bu, bv, bn, bs, bst) in _map(pool, measure, units):
                 u[b], v[b], ncc[b], sigma[b], status[b] = bu, bv, bn, bs, bst
                 done += b.size
@@ -577,6 +576,20 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
     return DicResult(x=x.astype(np.float64), y=y.astype(np.float64), u=u, v=v, ncc=ncc,
                      sigma=sigma, status_code=status, shape=(rows, cols), params=params,
                      seconds=time.perf_counter() - t0, extra=extra)
+
+
+def _row_units(idx: np.ndarray, cols: int, block: int) -> list:
+    """``idx`` (sorted node indices) cut into runs of whole grid rows of ≥ ``block`` nodes."""
+    row_of = idx // cols
+    starts = np.flatnonzero(np.r_[True, np.diff(row_of) > 0])
+    units, first, count = [], 0, 0
+    for i, s in enumerate(starts):
+        end = starts[i + 1] if i + 1 < starts.size else idx.size
+        count += end - s
+        if count >= block or end == idx.size:
+            units.append(idx[first:end])
+            first, count = end, 0
+    return units
 
 
 def _map(pool, fn, items, block: int | None = None):

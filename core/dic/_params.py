@@ -59,14 +59,19 @@ class DicParams:
     workers : int or None
         Threads used (numpy and OpenCV release the GIL). ``None``: all cores.
     smooth_sigma : float
-        Standard deviation (px) of a Gaussian low-pass applied to both images before matching;
-        it removes the near-Nyquist content that interpolation cannot shift exactly, which cuts
-        the interpolation bias of the sub-pixel estimate several-fold (Pan et al. 2013,
-        "Bias error reduction of digital image correlation using Gaussian pre-filtering").
-        0 turns it off. Default 0.7.
+        Standard deviation (px) of the low-pass both images go through before matching; it
+        removes the near-Nyquist content that a sub-pixel shift cannot reproduce exactly, which
+        cuts the interpolation bias several-fold (Pan et al. 2013, "Bias error reduction of
+        digital image correlation using Gaussian pre-filtering"). The engine represents both
+        images by their B-spline of degree ``interp_order`` without the interpolating
+        prefilter (a B-spline approximation), which already low-passes like a Gaussian of
+        σ = sqrt((n + 1)/12) px — 0.71 px quintic, 0.58 px cubic — at no cost; a larger
+        ``smooth_sigma`` adds a Gaussian of the difference (in quadrature) to both images
+        (image-wide float32 copies: slower). Default 0.7 (quintic: nothing added).
     interp_order : {3, 5}
-        Degree of the B-spline that interpolates the deformed image in the IC-GN refinement.
-        Quintic (5) has a smaller interpolation bias than cubic (3). Default 5.
+        Degree of the B-spline that represents the images in the IC-GN refinement. Quintic
+        (5) has a smaller bias than cubic (3): its alias suppression is better, and its own
+        smoothing covers the default ``smooth_sigma``. Default 5.
     coarse_levels : {0, 1}
         ``1``: the integer search runs first on half-resolution images (patch/2, search/2),
         then IC-GN starts from that estimate; nodes that end below ``ncc_min`` are searched

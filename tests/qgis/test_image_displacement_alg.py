@@ -128,3 +128,54 @@ def test_qgis_process_run(qp_env, qgis_process, tmp_path):
                        f"OUTPUT_NODES={tmp_path / 'x.gpkg'}",
                        f"OUTPUT_MAGNITUDE={tmp_path / 'x.tif'}")
     assert bad.returncode != 0  # batch runs and cron jobs must see the failure
+
+
+def _statuses(path):
+    return [f["status"] for f in QgsVectorLayer(str(path), "nodes", "ogr").getFeatures()]
+
+
+def test_defaults_and_choices_follow_the_core(diphorm_provider):
+    """The algorithm's defaults are DicParams' (the CLI's): median test on, p99 filter off."""
+    from qgis.core import QgsApplication
+
+    from diphorm.core.dic import REFINE_METHODS, SHAPES, SIMILARITIES, DicParams
+
+    alg = QgsApplication.processingRegistry().algorithmById("diphorm:imagedisplacement")
+    d = DicParams()
+    want = {"PERCENTILE": d.percentile, "MEDIAN_THRESHOLD": d.median_threshold,
+            "NCC_MIN": d.ncc_min, "PATCH": d.patch, "SPACING": d.spacing, "SEARCH": d.search}
+    for name, value in want.items():
+        assert alg.parameterDefinition(name).defaultValue() == pytest.approx(value), name
+    for name, choices, default in (("REFINE", REFINE_METHODS, d.refine),
+                                   ("SHAPE", SHAPES, d.shape),
+                                   ("SIMILARITY", SIMILARITIES, d.similarity)):
+        definition = alg.parameterDefinition(name)
+        assert definition.options() == list(choices), name
+        assert choices[definition.defaultValue()] == default, name
+    help_text = alg.shortHelpString()
+    for word in ("outlier", "affine", "gradient", "percentile"):
+        assert word in help_text
+
+
+def test_filters_shape_and_similarity_options(run_alg, tmp_path):
+    ref, dfm = speckle_pair(tmp_path)
+    base = {"REFERENCE": str(ref), "DEFORMED": str(dfm), "PATCH": 31, "SPACING": 20,
+            "SEARCH": 6, "OUTPUT_MAGNITUDE": str(tmp_path / "m.tif")}
+    # default: no node flagged by the paper's filter; with PERCENTILE 99 and the median test
+    # off, the 1 % fastest ok nodes of this uniform shift are flagged (at least one)
+    default = run_alg("diphorm:imagedisplacement",
+                      dict(base, OUTPUT_NODES=str(tmp_path / "a.gpkg")))
+    assert "percentile" not in _statuses(default["OUTPUT_NODES"])
+    paper = run_alg("diphorm:imagedisplacement",
+                    dict(base, PERCENTILE=99, MEDIAN_THRESHOLD=0,
+                         OUTPUT_NODES=str(tmp_path / "b.gpkg")))
+    st = _statuses(paper["OUTPUT_NODES"])
+    assert "percentile" in st and "outlier" not in st
+    for i, (shape, similarity) in enumerate(((1, 0), (0, 1))):  # affine; gradient
+        res = run_alg("diphorm:imagedisplacement",
+                      dict(base, SHAPE=shape, SIMILARITY=similarity,
+                           OUTPUT_NODES=str(tmp_path / f"c{i}.gpkg")))
+        check_outputs(res["OUTPUT_NODES"], res["OUTPUT_MAGNITUDE"])  # the shift within 0.02 px
+    with pytest.raises(QgsProcessingException, match="affine"):  # needs IC-GN
+        run_alg("diphorm:imagedisplacement",
+                dict(base, SHAPE=1, REFINE=1, OUTPUT_NODES=str(tmp_path / "d.gpkg")))
