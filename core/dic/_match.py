@@ -152,11 +152,13 @@ class _Images:
         pad = self.pad = order + 1
         self.patch = params.patch
         extra = _extra_sigma(params)
-        if ref.dtype != np.uint8 or dfm.dtype != np.uint8 or extra > 0:
+        if extra > 0 or max(abs(means[0]), abs(means[1])) > 1024:
             # Float32 centred on the global means: float32 sums keep their precision on 16-bit
             # images with a large offset.
             k = gauss_kernel(extra) if extra > 0 else None
             ref, dfm = (_centred(a, m, k) for a, m in ((ref, means[0]), (dfm, means[1])))
+        elif ref.dtype != dfm.dtype:  # one 8-bit, one float: OpenCV wants one type
+            ref, dfm = ref.astype(np.float32), dfm.astype(np.float32)
         self.ref, self.dfm = ref, dfm
         self.coef = cv2.copyMakeBorder(dfm, pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
         taps = np.arange(-(order // 2), order // 2 + 1, dtype=np.float64)
@@ -230,8 +232,8 @@ class _Images:
         y1 = min(int((top + start[:, 1]).max()) + p + pad + hb, hp)
         x0 = max(int((left + start[:, 0]).min()) + pad - hb, 0)
         x1 = min(int((left + start[:, 0]).max()) + p + pad + hb, wp)
-        if y1 - y0 <= 2 * hb or x1 - x0 <= 2 * hb:
-            return None
+        if y1 - y0 <= 2 * hb or x1 - x0 <= 2 * hb or y1 - y0 > 4 * p + 2 * hb:
+            return None  # (starts spread over many rows: interpolating is cheaper)
         band = cv2.sepFilter2D(self.coef[y0:y1, x0:x1], cv2.CV_32F, self.kb, self.kb,
                                borderType=cv2.BORDER_REFLECT_101)
         return band, y0 - pad, x0 - pad

@@ -72,13 +72,17 @@ def test_search_equals_a_direct_zncc(pair):
     assert not border[1]  # the inner node's whole search range is in the image
 
 
-def test_uint8_and_float_inputs_agree(pair):
-    """8-bit images are used as they are; their float32 copy (another code path: centred
-    float32) gives the same field to float rounding."""
+@pytest.mark.parametrize("kind", ["float32", "uint16"])
+def test_uint8_and_other_inputs_agree(pair, kind):
+    """8-bit images are used as they are; the same photos as float32 (float arrays
+    throughout) or as 16-bit × 257 (mean ≈ 33 000: centred float32 copies) give the same field
+    to float rounding (NCC ignores the gain; texture_min scales with the bit depth)."""
     ref, dfm = pair
     params = DicParams(patch=31, spacing=20, search=4)
     a = match_grid(ref, dfm, params)
-    b = match_grid(ref.astype(np.float32), dfm.astype(np.float32), params)
+    conv = (lambda x: x.astype(np.float32)) if kind == "float32" else (
+        lambda x: x.astype(np.uint16) * np.uint16(257))
+    b = match_grid(conv(ref), conv(dfm), params)
     assert list(a.status) == list(b.status)
     ok = a.ok
     assert ok.sum() > 0.8 * len(a)
