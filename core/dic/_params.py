@@ -92,8 +92,9 @@ class DicParams:
         from the ratio of the last two updates (linear convergence, ratio ≈ 0.03 on natural
         texture), is below it; px. Default 1e-3.
     block : int
-        Nodes per unit of work handed to a thread (memory ≈ block × (patch + 2 search)² × 24
-        bytes). Default 128 (fits the 512 kB L2 cache of a core).
+        Nodes per unit of work handed to a thread: seeds per block of the half-resolution
+        search; the refinement hands out whole grid rows, as many as make at least ``block``
+        nodes. Default 128 (one row of an 18 MP photo at a 40 px spacing).
     shape : {"translation", "affine"}
         IC-GN shape function. ``"translation"``: the patch moves rigidly. ``"affine"``: the
         displacement may also change linearly across the patch (6 parameters: u, v and their
