@@ -59,7 +59,7 @@ def test_affine_halves_the_error_on_strained_nodes(rim):
     # Issue 13 target: RMS of affine ≤ half of translation on the strained nodes (we measure
     # 0.018 px → 0.002 px).
     assert _rms(af, strained) <= 0.5 * _rms(tr, strained)
-    # …and no worse on the rigid ones (we measure 0.0008 px for both; 10 % slack for noise).
+    # …and no worse on the rigid ones (we measure 0.0003 px for both; 10 % slack for noise).
     assert _rms(af, rigid) <= 1.1 * _rms(tr, rigid)
     # The strained nodes did go through the affine solver; most rigid ones took the fast path.
     assert af.extra["affine"][strained].mean() > 0.9
