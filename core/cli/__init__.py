@@ -36,6 +36,16 @@ COMMAND_MODULES = (
     "compare",
 )
 
+#: The module that registers each command: ``diphorm COMMAND`` imports only that one
+#: (tests/test_cli.py checks this against what the modules register).
+COMMAND_MODULE_OF = {
+    "dic": "dic", "stabilise": "stabilise", "calibrate": "camera", "camera": "camera",
+    "undistort": "camera", "depthmap": "surface", "project": "surface", "icp": "surface",
+    "sample": "sample", "ingest": "ingest", "rate": "rate", "select": "select",
+    "quality": "quality", "run": "run", "evaluate": "run", "export": "run",
+    "compare": "compare",
+}
+
 
 @dataclass
 class CommandResult:
@@ -101,7 +111,8 @@ def main(argv=None) -> int:
     # The command is the first word that is not an option (the top level has no option with
     # a value); with none, or an unknown one, every command is registered (help, errors).
     word = next((a for a in argv if not a.startswith("-")), None)
-    parser = build_parser(word if word in COMMAND_MODULES else None)
+    module = COMMAND_MODULE_OF.get(word)
+    parser = build_parser(module if module in COMMAND_MODULES else None)
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     try:

@@ -746,8 +746,9 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
         names the file), and every error of :func:`match_grid`.
     """
     t0 = time.perf_counter()
-    # Both photos (and the mask) are decoded at once, each straight to float32 grey in its
-    # own thread (OpenCV's decoders release the GIL).
+    # Both photos (and the mask) are decoded at once, each in its own thread (OpenCV's
+    # decoders release the GIL), straight into what the engine uses (8-bit grey as it is,
+    # anything else float32 grey).
     with ThreadPoolExecutor(max_workers=3) as pool:
         fut_ref = pool.submit(_load, ref_path, "reference")
         fut_dfm = pool.submit(_load, def_path, "deformed")
