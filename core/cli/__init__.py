@@ -37,6 +37,16 @@ COMMAND_MODULES = (
     "store",
 )
 
+#: The module that registers each command: ``diphorm COMMAND`` imports only that one
+#: (tests/test_cli.py checks this against what the modules register).
+COMMAND_MODULE_OF = {
+    "dic": "dic", "stabilise": "stabilise", "calibrate": "camera", "camera": "camera",
+    "undistort": "camera", "depthmap": "surface", "project": "surface", "icp": "surface",
+    "sample": "sample", "ingest": "ingest", "rate": "rate", "select": "select",
+    "quality": "quality", "run": "run", "evaluate": "run", "export": "run",
+    "compare": "compare",
+}
+
 
 @dataclass
 class CommandResult:
@@ -75,7 +85,9 @@ def _json_default(o):
     return str(o)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every command, or of the command ``only`` alone (its module is then the
+    only one imported: a command pays for no other's imports)."""
     parser = argparse.ArgumentParser(
         prog="diphorm",
         description="DIPHORM: dense 3D displacement maps of landslides from fixed cameras.",
@@ -88,7 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--quiet", action="store_true", help="no progress on stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMAND_MODULES:
+    for name in COMMAND_MODULES if only is None else (only,):
         module = importlib.import_module(f"{__name__}.{name}")
         module.register(sub, common)
     return parser
@@ -96,7 +108,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point of the ``diphorm`` console script; returns the exit status."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # The command is the first word that is not an option (the top level has no option with
+    # a value); with none, or an unknown one, every command is registered (help, errors).
+    word = next((a for a in argv if not a.startswith("-")), None)
+    module = COMMAND_MODULE_OF.get(word)
+    parser = build_parser(module if module in COMMAND_MODULES else None)
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     try:
