@@ -44,7 +44,7 @@ COMMAND_MODULE_OF = {
     "undistort": "camera", "depthmap": "surface", "project": "surface", "icp": "surface",
     "sample": "sample", "ingest": "ingest", "rate": "rate", "select": "select",
     "quality": "quality", "run": "run", "evaluate": "run", "export": "run",
-    "compare": "compare",
+    "compare": "compare", "store": "store",
 }
 
 
