@@ -88,6 +88,9 @@ RUN_KEYS = {
     "workers": _POS_INT,
     "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
+    "executor": ((str,), lambda v: v in ("local", "dask"), '"local" or "dask"'),
+    "scheduler": ((str,), lambda v: bool(v.strip()) and " " not in v.strip(),
+                  'a dask scheduler address such as "tcp://host:8786"'),
 }
 TOP_KEYS = {"format", "name", "crs", "timezone", "cameras", "sources", "surfaces", "rois",
             "targets", "dic", "projection", "quality", "stabilise", "run", "warning", "truth",

@@ -52,7 +52,11 @@ def register(subparsers, common) -> None:
             "every node in the site's store (diphorm.gpkg). Incremental: what the store holds "
             "is not done again, so a second run does nothing and a killed run is completed by "
             "the next one. Days without a usable photo, failed pairs and warnings are listed "
-            "in the summary and in SITE/logs/run.log. Example: diphorm run site/ --json"),
+            "in the summary and in SITE/logs/run.log. The pairs run on a local process pool "
+            "or on a dask cluster (--executor dask [--scheduler tcp://host:8786]); the store "
+            "is written by this process alone. Examples: diphorm run site/ --json; diphorm "
+            "run site/ --executor dask --workers 2; diphorm run site/ --scheduler "
+            "tcp://centre:8786"),
     )
     _site_and_period(p, "to process")
     p.add_argument("--pairing", choices=PAIRINGS,
@@ -62,7 +66,17 @@ def register(subparsers, common) -> None:
     p.add_argument("--k", type=int, metavar="K",
                    help="photos per photo of the network pairing (default: run.k, else 3)")
     p.add_argument("--workers", type=int, metavar="N",
-                   help="worker processes (default: 2, or the cores if fewer)")
+                   help="worker processes (default: 2, or the cores if fewer); with "
+                        "--executor dask and no scheduler, the LocalCluster's workers")
+    p.add_argument("--executor", choices=("local", "dask"),
+                   help="where the pairs are computed: a local process pool, or a dask "
+                        "cluster (dask.distributed: the scheduler at --scheduler, else a "
+                        "LocalCluster of --workers processes for this run) (default: the "
+                        "site's run.executor, else local)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="address of a running dask scheduler, e.g. tcp://host:8786 (implies "
+                        "--executor dask; its workers must see the site folder at the same "
+                        "path; default: the site's run.scheduler)")
     p.add_argument("--no-products", action="store_true",
                    help="do not write the products (diphorm export) after the run")
     p.add_argument("--dry-run", action="store_true",
@@ -132,7 +146,8 @@ def run_command(args):
 
     opts = RunOptions(date_from=args.date_from, date_to=args.date_to, camera=args.camera,
                       dry_run=args.dry_run, pairing=args.pairing, k=args.k,
-                      workers=args.workers, command=" ".join(["diphorm", *sys.argv[1:]]),
+                      workers=args.workers, executor=args.executor, scheduler=args.scheduler,
+                      command=" ".join(["diphorm", *sys.argv[1:]]),
                       products=not args.no_products)
     with _Log(site):
         report = run_site(site, opts, progress=bar, progress_text=say)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import datetime as dt
 import hashlib
 import json
@@ -37,8 +38,10 @@ class RunOptions:
 
     ``date_from``/``date_to`` (local days, inclusive) restrict the photos processed and the
     series written; ``pairing`` and ``k`` override the site's ``[run]`` table; ``workers`` is the
-    number of worker processes (default: the cores); ``executor`` a ready
-    ``concurrent.futures`` executor (the cluster back end passes its client here).
+    number of worker processes (default: 2, or the cores if fewer); ``executor`` where the
+    units run: ``"local"`` (a process pool), ``"dask"`` (the dask scheduler at ``scheduler``,
+    or a ``LocalCluster`` of ``workers`` processes started for the run), or a ready
+    ``concurrent.futures`` executor; default: the site's ``run.executor``, else local.
     """
 
     date_from: dt.date | None = None
@@ -49,6 +52,7 @@ class RunOptions:
     k: int | None = None
     workers: int | None = None
     executor: object = None
+    scheduler: str | None = None
     command: str = "diphorm run"
     products: bool = True
 
@@ -124,17 +128,28 @@ def _n_workers(site, options: RunOptions) -> int:
     return int(options.workers or run_settings(site)["workers"] or min(2, os.cpu_count() or 1))
 
 
-def _make_executor(options: RunOptions, n: int):
-    """The executor of the units (DESIGN §8): local processes, or one in-process thread."""
-    if options.executor is not None:
-        return options.executor, False
-    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+def unit_executor(site, options: RunOptions):
+    """The executor of the run's units (DESIGN §8), from the options, else ``site.toml``."""
+    from ._executor import UnitExecutor, executor_choice
 
-    if n <= 1:
-        return ThreadPoolExecutor(max_workers=1), True
-    import multiprocessing as mp
+    given = options.executor
+    if given is not None and not isinstance(given, str):
+        return UnitExecutor("local", _n_workers(site, options), executor=given)
+    kind, address = executor_choice(site, given, options.scheduler)
+    return UnitExecutor(kind, _n_workers(site, options), scheduler=address,
+                        site_root=site.root)
 
-    return ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn")), True
+
+def _threads_per_unit(site, options: RunOptions):
+    """Threads of one unit's correlation: one where units run side by side (processes or a
+    cluster's workers), else the correlation's own default (every core)."""
+    from ._executor import executor_choice
+
+    given = options.executor
+    if given is not None and not isinstance(given, str):
+        return 1
+    kind, _ = executor_choice(site, given, options.scheduler)
+    return 1 if kind == "dask" or _n_workers(site, options) > 1 else None
 
 
 def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
@@ -268,16 +283,16 @@ def _node_grid(cam, camera, dic, depth_maps, masks, store):
 
 
 def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, report: RunReport,
-                   progress=None, is_cancelled=None, progress_text=None) -> None:
+                   progress=None, is_cancelled=None, progress_text=None, units=None) -> None:
     """Pairs, correlation, projection and the time series of one camera's selected photos.
 
     ``photos``: this camera's :class:`SelectedPhoto` list (any order). Pairs already in the
     store with the same settings are not computed again; the series is rewritten only when
-    its pairs changed.
+    its pairs changed. ``units``: the run's open :class:`UnitExecutor` (default: one for this
+    camera, from ``options``).
     """
     from ..camera import Camera
     from ..store import _monitoring as ms
-    from ..store import utc_text
     from ..timeseries import pairs_for
     from ._unit import PairTask, run_pair
 
@@ -306,8 +321,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         return
     camera = Camera.load(cam.file)
     cache_dir = site.root / "cache"
-    n_workers = _n_workers(site, options)
-    dic = _dic_params(site, 1 if n_workers > 1 else None)
+    dic = _dic_params(site, _threads_per_unit(site, options))
     uniq = {e.id: e for e in epochs}
     settings = {e: _pair_settings(site, cam, camera, dic, s) for e, s in uniq.items()}
     depth = {}
@@ -353,41 +367,13 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:
-        executor, own = _make_executor(options, n_workers)
-        try:
-            futures = [executor.submit(run_pair, t) for t in tasks]
-            from concurrent.futures import as_completed
-
-            for n_done, fut in enumerate(as_completed(futures), 1):
-                if is_cancelled is not None and is_cancelled():
-                    for f in futures:
-                        f.cancel()
-                    raise CancelledError("the run was cancelled; what is done is kept")
-                out = fut.result()
-                t = out.task
-                ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
-                              utc_text(by_name[t.later_image].time_utc),
-                              settings[t.epoch], utc_text())
-                report.pairs += 1
-                creport["pairs_computed"] += 1
-                if out.status != "done":
-                    creport["pairs_failed"] += 1
-                    report.gaps.append({"camera": cam_id, "day": by_name[t.later_image].day,
-                                        "reason": out.reason})
-                    log.warning("pair %s → %s %s: %s", t.ref_image, t.later_image, out.status,
-                                out.reason)
-                else:
-                    if out.reason:
-                        report.warnings.append({"camera": cam_id, "warning": (
-                            f"{t.ref_image} → {t.later_image}: {out.reason}")})
-                    log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image,
-                             t.later_image, out.summary()["ok"], out.summary()["nodes"],
-                             out.seconds)
+        with contextlib.ExitStack() as stack:
+            if units is None:
+                units = stack.enter_context(unit_executor(site, options))
+            for n_done, res in enumerate(units.run(run_pair, tasks, is_cancelled), 1):
+                _record_pair(store, res, by_name, settings, cam_id, creport, report)
                 if progress is not None:
                     progress(100.0 * n_done / len(tasks))
-        finally:
-            if own:
-                executor.shutdown(wait=True, cancel_futures=True)
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report)
     _drift(site, store, cam_id, photos, report)
@@ -403,6 +389,45 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         say(f"{cam_id}: early warning")
         update_warnings(site, store, cam_id, report)
         store.set_meta(f"warned:{cam_id}", series_key)
+
+
+def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None:
+    """One unit's end in the store (its outcome, failed ones included) and in the summary.
+
+    A unit that failed twice (its worker died, or a bug) is not written: it is a failure of
+    the run (``report.failed``, the store's ``run_events``), and the next run tries it again.
+    """
+    from ..store import _monitoring as ms
+    from ..store import utc_text
+
+    t = res.task
+    if res.outcome is None:
+        creport["pairs_failed"] += 1
+        report.failed.append({"camera": cam_id, "pair": f"{t.ref_image} → {t.later_image}",
+                              "reason": f"pair {t.ref_image} → {t.later_image} failed "
+                                        f"{res.attempts} times: {res.reason} (tried again at "
+                                        "the next run)"})
+        return
+    out = res.outcome
+    ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
+                  utc_text(by_name[t.later_image].time_utc), settings[t.epoch], utc_text())
+    report.pairs += 1
+    creport["pairs_computed"] += 1
+    if res.attempts > 1:
+        report.warnings.append({"camera": cam_id, "warning": (
+            f"{t.ref_image} → {t.later_image}: computed at attempt {res.attempts} (the first "
+            "failed; see the log)")})
+    if out.status != "done":
+        creport["pairs_failed"] += 1
+        report.gaps.append({"camera": cam_id, "day": by_name[t.later_image].day,
+                            "reason": out.reason})
+        log.warning("pair %s → %s %s: %s", t.ref_image, t.later_image, out.status, out.reason)
+    else:
+        if out.reason:
+            report.warnings.append({"camera": cam_id, "warning": (
+                f"{t.ref_image} → {t.later_image}: {out.reason}")})
+        log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image, t.later_image,
+                 out.summary()["ok"], out.summary()["nodes"], out.seconds)
 
 
 def _drift(site, store, cam_id, photos, report) -> None:
@@ -447,7 +472,11 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     used = [(i, j) for i, j in pairs if done.get((photos[i].image, photos[j].image),
                                                  (None, ""))[1] == "done"]
     ids = [done[(photos[i].image, photos[j].image)][0] for i, j in used]
-    key = _hash({"pairs": ids, "photos": [p.image for p in photos], "pairing": pairing,
+    # the pairs by what they are, not by row id: the ids follow the order in which the units
+    # completed, which differs from one run (or executor) to the next
+    key = _hash({"pairs": [(photos[i].image, photos[j].image, settings[epochs[i].id])
+                           for i, j in used],
+                 "photos": [p.image for p in photos], "pairing": pairing,
                  "restart_m": rs["restart_m"]})
     meta_key = f"series:{cam_id}"
     if store.meta(meta_key) == key:
@@ -633,7 +662,12 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
             raise CancelledError("the run was cancelled; what is done is kept")
 
     lock = _SiteLock(site)
-    with lock, open_site_store(site) as store:
+    # the executor before the store: a wrong scheduler address stops the run before it writes
+    units = unit_executor(site, options)
+    with lock, (contextlib.nullcontext() if options.dry_run else units), \
+            open_site_store(site) as store:
+        if not options.dry_run:
+            say(f"units of work: {units.description}")
         if not options.dry_run:
             _clean_partial_files(site)
         run_id = None
@@ -670,7 +704,7 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                 try:
                     process_camera(site, store, cid, photos.get(cid, []), options, report,
                                    progress=stage(lo, hi), is_cancelled=is_cancelled,
-                                   progress_text=say)
+                                   progress_text=say, units=units)
                 except CancelledError:
                     raise
                 except DiphormError as exc:

@@ -32,3 +32,58 @@ def truth_selection(site_dir: Path, min_rating: int = 2, camera: str = "cam1") -
                           time_utc=dt.datetime.fromisoformat(
                               cond[img]["datetime_utc"].replace("Z", "+00:00")))
             for day, (img, _) in sorted(best.items())]
+
+
+# ---- a unit that kills its worker (tests of the executors only) -----------------------------
+#: The file in a site folder that arms :func:`dying_unit`: one line "REF LATER MODE", MODE
+#: ``once`` (the first attempt dies) or ``always``; each death appends a line to ``died``.
+HOOK = "test-dying-unit.txt"
+
+
+def arm_dying_unit(site_dir: Path, ref: str, later: str, mode: str) -> None:
+    (site_dir / HOOK).write_text(f"{ref} {later} {mode}\n")
+
+
+def deaths(site_dir: Path) -> int:
+    f = site_dir / "test-died.txt"
+    return len(f.read_text().splitlines()) if f.is_file() else 0
+
+
+def _armed(task) -> bool:
+    """Is this attempt of ``task`` to fail? (the pair named in the site's :data:`HOOK` file, on
+    its first attempt for ``once``, on every one for ``always``); a failure is counted."""
+    import os
+
+    site_dir = Path(task.cache_dir).parent
+    hook = site_dir / HOOK
+    if not hook.is_file():
+        return False
+    ref, later, mode = hook.read_text().split()
+    if (task.ref_image, task.later_image) != (ref, later) or (
+            mode == "once" and deaths(site_dir) > 0):
+        return False
+    with open(site_dir / "test-died.txt", "a") as f:
+        f.write(f"{os.getpid()}\n")
+    return True
+
+
+def dying_unit(task):
+    """``run_pair``, except that an armed attempt (:func:`_armed`) ends its worker process at
+    once (``os._exit``: no exception, no clean-up — a worker killed mid-unit)."""
+    import os
+
+    from diphorm.core.pipeline import run_pair
+
+    out = run_pair(task)
+    if _armed(task):      # the pair is computed, but its worker dies before returning it
+        os._exit(3)
+    return out
+
+
+def failing_unit(task):
+    """``run_pair``, except that an armed attempt raises (a bug in the unit)."""
+    from diphorm.core.pipeline import run_pair
+
+    if _armed(task):
+        raise RuntimeError(f"test hook: {task.ref_image} → {task.later_image} raises")
+    return run_pair(task)
