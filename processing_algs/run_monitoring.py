@@ -45,7 +45,13 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
         "after day and a bad pair is outvoted.\n\n"
         "Days without a usable photo, failed pairs and warnings (e.g. 'recalibrate' after the "
         "camera moved) are listed in the log and in the store's table run_events.\n\n"
-        "Command line: diphorm run SITE [--from DATE] [--to DATE] [--pairing network --k 3]"
+        "Dask scheduler: the address of a monitoring centre's dask scheduler (e.g. "
+        "tcp://centre:8786; empty = the site's run.scheduler). The pairs are then computed by "
+        "the cluster's workers, which must see the site folder at the same path; this QGIS "
+        "writes the store and shows their progress. Without a scheduler the run stays in this "
+        "process.\n\n"
+        "Command line: diphorm run SITE [--from DATE] [--to DATE] [--pairing network --k 3] "
+        "[--scheduler tcp://centre:8786]"
     )
 
     SITE = "SITE"
@@ -53,6 +59,7 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
     DATE_TO = "DATE_TO"
     PAIRING = "PAIRING"
     K = "K"
+    SCHEDULER = "SCHEDULER"
     OUTPUT_STORE = "OUTPUT_STORE"
     OUTPUT_PAIRS = "OUTPUT_PAIRS"
     OUTPUT_DAYS = "OUTPUT_DAYS"
@@ -73,6 +80,9 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
             self.K, self.tr("Previous photos per photo (network pairing; 0 = site setting)"),
             type=NUMBER_INTEGER, defaultValue=0, minValue=0,
             maxValue=30))
+        self.addParameter(QgsProcessingParameterString(
+            self.SCHEDULER, self.tr("Dask scheduler (tcp://host:8786; empty = site setting)"),
+            optional=True))
         self.addOutput(QgsProcessingOutputFile(self.OUTPUT_STORE, self.tr("Site store")))
         self.addOutput(QgsProcessingOutputNumber(self.OUTPUT_PAIRS, self.tr("Pairs computed")))
         self.addOutput(QgsProcessingOutputNumber(self.OUTPUT_DAYS, self.tr("Days")))
@@ -83,7 +93,7 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
         import json
 
         from ..core.cli.run import _day
-        from ..core.pipeline import RunOptions, run_site
+        from ..core.pipeline import RunOptions, executor_choice, run_site
         from ..core.site import load_site
 
         site_file = self.parameterAsFile(parameters, self.SITE, context)
@@ -92,12 +102,20 @@ class RunMonitoringAlgorithm(DiphormAlgorithm):
         text_to = self.parameterAsString(parameters, self.DATE_TO, context).strip()
         pairing = PAIRINGS[self.parameterAsEnum(parameters, self.PAIRING, context)]
         k = self.parameterAsInt(parameters, self.K, context)
-        # in QGIS the run stays in this process (one worker thread; the correlation itself
-        # uses every core): worker processes would start QGIS's executable, not Python
+        scheduler = self.parameterAsString(parameters, self.SCHEDULER, context).strip()
+        kind, address = executor_choice(site, None, scheduler or None)
+        if kind == "dask" and not address:
+            # a LocalCluster's worker processes would start QGIS's executable, not Python
+            feedback.pushInfo("run.executor is dask without a scheduler: in QGIS the run "
+                              "stays in this process")
+            kind = "local"
+        # locally the run stays in this process (one worker thread; the correlation itself
+        # uses every core), for the same reason; a cluster's workers are Python processes
         opts = RunOptions(date_from=_day(text_from) if text_from else None,
                           date_to=_day(text_to) if text_to else None,
                           pairing=None if pairing == "site setting" else pairing,
-                          k=k or None, workers=1, command="diphorm:runmonitoring")
+                          k=k or None, workers=1, executor=kind, scheduler=address,
+                          command="diphorm:runmonitoring")
         report = run_site(site, opts, progress_text=feedback.pushInfo,
                           **self.core_callbacks(feedback))
         s = report.to_dict()

@@ -79,6 +79,24 @@ def _reason(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
+def _reachable(dask, address: str) -> None:
+    """Raise ``ValueError``/``OSError`` for an address no scheduler can be at: an unknown
+    scheme, or a TCP port that nothing listens on (at once, instead of a Client that retries
+    for ``distributed.comm.timeouts.connect`` and is left half-built)."""
+    import socket
+
+    from distributed.comm import get_address_host_port, parse_address
+    from distributed.comm.registry import get_backend
+
+    scheme, _ = parse_address(address)
+    get_backend(scheme)
+    if scheme in ("tcp", "tls"):
+        host, port = get_address_host_port(address)
+        timeout = dask.utils.parse_timedelta(
+            dask.config.get("distributed.comm.timeouts.connect"), default="seconds")
+        socket.create_connection((host, port), timeout=timeout).close()
+
+
 def _readable(path: str) -> bool:
     """On a worker: can it read the site folder? (the shared folder is mounted there)."""
     return Path(path).is_dir()
@@ -161,6 +179,7 @@ class UnitExecutor:
         dask, distributed = self._distributed()
         address = self.scheduler
         try:
+            _reachable(dask, address)
             client = distributed.Client(address, set_as_default=False)
         except (OSError, ValueError, TypeError, TimeoutError) as exc:
             msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
@@ -172,7 +191,7 @@ class UnitExecutor:
                 seen = client.run(_readable, self.site_root)
                 if not seen:
                     raise ConfigError(f"the dask scheduler at {address} has no workers: start "
-                                      f"dask-worker {address} on the machines that compute")
+                                      f"dask worker {address} on the machines that compute")
                 blind = sorted(w for w, ok in seen.items() if not ok)
                 if blind:
                     raise ConfigError(

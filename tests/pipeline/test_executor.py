@@ -21,6 +21,9 @@ from . import helpers
 from .helpers import arm_dying_unit, copy_site, deaths
 from .test_run_site import canonical_store
 
+#: distributed 2022.12 (Debian 12) with tornado 6.2: dask's own, not ours
+pytestmark = pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
+
 TO = "2023-10-13"                  # four selected days of the week site
 #: the pair whose unit is made to fail (the network's longest: from the first day to the last)
 REF, LATER = "CAM1_20231010_103000.jpg", "CAM1_20231013_103000.jpg"
