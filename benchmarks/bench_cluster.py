@@ -173,11 +173,28 @@ def overhead(site: Path, n_units: int) -> dict:
     return out
 
 
+def _print_overhead(ov: dict, n_units: int) -> dict:
+    print(f"\noverhead per unit ({n_units} trivial units, 2 workers; load average "
+          f"{os.getloadavg()[0]:.1f}):", flush=True)
+    print(f"  pickled PairTask {ov['task_bytes']} B; PairOutcome {ov['outcome_bytes_345']} B "
+          f"(345 nodes), {ov['outcome_bytes_11094']} B (11 094 nodes)")
+    for nodes in (345, 11094):
+        print(f"  {nodes:>5} nodes: loop {ov[f'direct_ms_{nodes}']:.3f} ms, local pool "
+              f"{ov[f'local_ms_{nodes}']:.2f} ms, dask {ov[f'dask_ms_{nodes}']:.2f} ms per unit")
+    print(f"  start-up: local pool {ov['local_startup_s']} s, LocalCluster "
+          f"{ov['dask_startup_s']} s; the client writes an 11 094-node pair in "
+          f"{ov['write_pair_ms_11094']} ms")
+    ov["load_avg_1min"] = round(os.getloadavg()[0], 1)
+    return ov
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--site", type=Path, default=Path("/tmp/diphorm_bench_cluster/site"))
     ap.add_argument("--days", type=int, default=100)
     ap.add_argument("--units", type=int, default=200)
+    ap.add_argument("--overhead-only", action="store_true",
+                    help="only part 2, on the sites of an earlier run (results merged)")
     args = ap.parse_args(argv)
     src = args.site
     if not (src / "site.toml").is_file():
@@ -187,6 +204,12 @@ def main(argv=None) -> int:
                        stdout=subprocess.DEVNULL)
     work = src.parent / "runs"
     work.mkdir(exist_ok=True)
+    results = HERE / "results" / "bench_cluster.json"
+    if args.overhead_only:
+        result = json.loads(results.read_text())
+        result["overhead"] = _print_overhead(overhead(work / "local1", args.units), args.units)
+        results.write_text(json.dumps(result, indent=2))
+        return 0
     print(f"reprocessing {src} from an empty store, load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores:", flush=True)
     rows = reprocess(src, work)
@@ -202,22 +225,12 @@ def main(argv=None) -> int:
               f"{r['cpu_s']:>5.1f}  {r['pairs_phase_s']:>13.1f}  {r['unit_compute_s']:>14.1f}  "
               f"{r['speedup_wall']:>12.2f}×  {r['speedup_pairs_phase']:>10.2f}×  "
               f"{r['load_before']}→{r['load_after']}")
-    print(f"\noverhead per unit ({args.units} trivial units, 2 workers):", flush=True)
-    ov = overhead(work / "local1", args.units)
-    print(f"  pickled PairTask {ov['task_bytes']} B; PairOutcome {ov['outcome_bytes_345']} B "
-          f"(345 nodes), {ov['outcome_bytes_11094']} B (11 094 nodes)")
-    for nodes in (345, 11094):
-        print(f"  {nodes:>5} nodes: loop {ov[f'direct_ms_{nodes}']:.3f} ms, local pool "
-              f"{ov[f'local_ms_{nodes}']:.2f} ms, dask {ov[f'dask_ms_{nodes}']:.2f} ms per unit")
-    print(f"  start-up: local pool {ov['local_startup_s']} s, LocalCluster "
-          f"{ov['dask_startup_s']} s; the client writes an 11 094-node pair in "
-          f"{ov['write_pair_ms_11094']} ms")
+    ov = _print_overhead(overhead(work / "local1", args.units), args.units)
     result = {"site": f"diphorm sample --size tiny --days {args.days} --seed 11",
               "runs": rows, "overhead": ov, "load_avg_1min_end": os.getloadavg()[0],
               "cores": os.cpu_count()}
-    out = HERE / "results"
-    out.mkdir(exist_ok=True)
-    (out / "bench_cluster.json").write_text(json.dumps(result, indent=2))
+    results.parent.mkdir(exist_ok=True)
+    results.write_text(json.dumps(result, indent=2))
     return 0
 
 

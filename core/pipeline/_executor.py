@@ -132,6 +132,7 @@ class UnitExecutor:
         self._pool = executor
         self._client = None
         self._cluster = None
+        self._asked = (float("-inf"), 1)     # (when, the cluster's threads)
 
     # ---- life cycle -------------------------------------------------------------------
     def __enter__(self):
@@ -185,7 +186,7 @@ class UnitExecutor:
             msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise ConfigError(f"cannot reach the dask scheduler at {address!r} ({msg}): check "
                               "--scheduler or run.scheduler in site.toml, and that "
-                              "dask-scheduler runs there") from None
+                              "a dask scheduler runs there") from None
         try:
             if self.site_root is not None:
                 seen = client.run(_readable, self.site_root)
@@ -235,7 +236,13 @@ class UnitExecutor:
         if self._given is not None:
             return 1 << 30
         if self._client is not None:
-            return max(1, sum(self._client.nthreads().values()))
+            import time
+
+            # asked again at most once a second (each question is a round trip)
+            now = time.monotonic()
+            if now - self._asked[0] > 1.0:
+                self._asked = (now, max(1, sum(self._client.nthreads().values())))
+            return self._asked[1]
         return self.workers
 
     def _renew(self, broken) -> None:
