@@ -241,3 +241,22 @@ def test_the_executor_settings_are_checked(week_site, tmp_path):
     toml.write_text(plain.replace("[run]", '[run]\nexecutor = "spark"'))
     with pytest.raises(ConfigError, match='run.executor.*"local" or "dask"'):
         load_site(site, check_files=False)
+
+
+def test_dask_is_imported_only_when_chosen(monkeypatch):
+    import subprocess
+    import sys
+
+    code = ("import sys; from diphorm.core.cli import main; import diphorm.core.pipeline; "
+            "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"
+    # without it, the dask executor says what to install
+    from diphorm.core.errors import DependencyError
+    from diphorm.core.pipeline import UnitExecutor
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(DependencyError, match=r'pip install "dask\[distributed\]" \(Debian: '
+                                              r'apt install python3-distributed\)'):
+        list(UnitExecutor("dask", 2).run(print, ["a unit"]))
