@@ -235,3 +235,23 @@ def test_the_database_restarted_mid_run(postgis_server, week_site, reference, tm
         if interrupted:
             break
     assert interrupted, "the run finished before the restart three times: make the site larger"
+
+
+@pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
+def test_a_dask_run_into_postgis_is_the_local_run_into_the_geopackage(postgis_server, week_site,
+                                                                      reference, tmp_path):
+    """Both back ends of issue 14 at once: the units on a real dask LocalCluster of two worker
+    processes, the record in PostGIS — the same rows and values as the local executor into the
+    GeoPackage (the reference), table by table."""
+    _, want = reference
+    schema = "dask_equal"
+    site = _site(week_site, tmp_path / "site", postgis_server, schema)
+    try:
+        rc, out, err = _cli("run", site, "--json", "--quiet", "--executor", "dask",
+                            "--workers", 2)
+        assert rc == 0, err
+        assert json.loads(out)["pairs"] >= 2 and not json.loads(out)["failed"]
+        assert not (site / "diphorm.gpkg").exists()
+        _assert_same(_pg_record(postgis_server, schema, site), want)
+    finally:
+        postgis_server.drop_schema(schema)
