@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import zipfile
 
 import pytest
-from qgis.core import QgsMapRendererParallelJob, QgsMapSettings, QgsProject
-from qgis.PyQt.QtCore import QSize
+from osgeo import gdal
+from qgis.core import QgsApplication, QgsMapRendererParallelJob, QgsMapSettings, QgsProject
+from qgis.PyQt.QtCore import QCoreApplication, QSize
 
 from diphorm.core.cli import main
 
@@ -23,14 +25,15 @@ def run_site_dir(small_site, tmp_path_factory):
     return site
 
 
-def _render(project):
+def _render(project, every_layer=False, size=(300, 200)):
     ms = QgsMapSettings()
-    ms.setLayers([t.layer() for t in project.layerTreeRoot().findLayers() if t.isVisible()])
+    ms.setLayers([t.layer() for t in project.layerTreeRoot().findLayers()
+                  if every_layer or t.isVisible()])
     ms.setDestinationCrs(project.crs())
     raster = [lyr for lyr in project.mapLayers().values()
               if lyr.name().startswith("displacement")][0]
     ms.setExtent(raster.extent())
-    ms.setOutputSize(QSize(300, 200))
+    ms.setOutputSize(QSize(*size))
     job = QgsMapRendererParallelJob(ms)
     job.start()
     job.waitForFinished()
@@ -70,3 +73,87 @@ def test_a_site_without_a_run_is_named(qgis_app, small_site, tmp_path):
                                                                     "products"))
     with pytest.raises(FileNotFoundError, match="diphorm run"):
         build_site_project(site, tmp_path / "x.qgz")
+
+
+@contextlib.contextmanager
+def _warnings_seen():
+    """Every message of level Warning or Critical logged to QgsMessageLog (QGIS's GDAL and OGR
+    providers log their GDAL errors there) and every GDAL warning or failure raised in this
+    thread, as ``"tag: message"`` strings, while the block runs."""
+    from diphorm.diphorm_qgis.compat import MESSAGE_CRITICAL, MESSAGE_WARNING
+
+    seen = []
+
+    def on_log(message, tag, level):
+        if level in (MESSAGE_WARNING, MESSAGE_CRITICAL):
+            seen.append(f"{tag or 'QGIS'}: {message}")
+
+    def on_gdal(err_class, err_no, message):
+        if err_class in (gdal.CE_Warning, gdal.CE_Failure, gdal.CE_Fatal):
+            seen.append(f"GDAL error {err_no}: {message}")
+
+    log = QgsApplication.messageLog()
+    log.messageReceived.connect(on_log)
+    gdal.PushErrorHandler(on_gdal)
+    try:
+        yield seen
+    finally:
+        gdal.PopErrorHandler()
+        QCoreApplication.processEvents()    # messages of the render threads arrive queued
+        log.messageReceived.disconnect(on_log)
+
+
+def open_and_render(qgz, png=None):
+    """Read ``qgz`` into a fresh project and render every layer (ticked or not) headless.
+
+    Returns the problems: each layer that is invalid, each render error, and each warning seen
+    (:func:`_warnings_seen`) while reading and rendering. ``png``: where to save the render.
+    """
+    project = QgsProject()
+    with _warnings_seen() as seen:
+        read = project.read(str(qgz))
+        layers = [t.layer() for t in project.layerTreeRoot().findLayers()]
+        invalid = [f"invalid layer: {lyr.name()} ({lyr.source()})" for lyr in layers
+                   if lyr is None or not lyr.isValid()]
+        errors, image = _render(project, every_layer=True, size=(600, 400)) if not invalid \
+            else ([], None)
+    if png is not None and image is not None:
+        image.save(str(png))
+    problems = ([] if read else [f"project not read: {project.error()}"]) + invalid + \
+        [f"render: {e}" for e in errors] + seen
+    del layers
+    project.clear()
+    return problems
+
+
+def test_the_project_opens_and_renders_without_a_warning(qgis_app, run_site_dir, tmp_path):
+    # "opens with no error and no warning" (issue 12) in every QGIS version this suite runs on
+    # (3.22 here; 3.40 and 3.44 through scripts/test-chroot)
+    from diphorm.diphorm_qgis.project import build_site_project
+
+    with _warnings_seen() as built:
+        out = build_site_project(run_site_dir, run_site_dir.parent / "quiet.qgz")
+    assert built == []
+    assert open_and_render(out, tmp_path / "every_layer.png") == []
+    assert (tmp_path / "every_layer.png").stat().st_size > 1000
+
+
+def test_a_missing_layer_file_and_a_gdal_warning_are_reported(qgis_app, run_site_dir, tmp_path):
+    from diphorm.diphorm_qgis.project import build_site_project
+
+    site = tmp_path / "site"
+    shutil.copytree(run_site_dir, site)
+    out = build_site_project(site, tmp_path / "broken.qgz")
+    arrows = next((site / "products").rglob("arrows_*.gpkg"))
+    arrows.unlink()
+    problems = open_and_render(out)
+    assert [p for p in problems if p.startswith("invalid layer: arrows")], problems
+    from qgis.core import QgsMessageLog
+
+    from diphorm.diphorm_qgis.compat import MESSAGE_INFO, MESSAGE_WARNING
+
+    with _warnings_seen() as seen:
+        gdal.Error(gdal.CE_Warning, 1, "a warning raised on purpose")
+        QgsMessageLog.logMessage("logged on purpose", "OGR", MESSAGE_WARNING)
+        QgsMessageLog.logMessage("only information", "OGR", MESSAGE_INFO)
+    assert seen == ["GDAL error 1: a warning raised on purpose", "OGR: logged on purpose"]
