@@ -262,7 +262,10 @@ class CompareTargetsAlgorithm(DiphormAlgorithm):
         store.addMapLayer(layer)
         layer_id = layer.id()
         del layer
-        raw = QgsProcessingUtils.generateTempFilename("rts_idw.asc")
+        # a .tif name: QGIS 3.40/3.44 write the grid through GDAL's Create(), which the ASCII
+        # grid driver lacks (an .asc name writes nothing and reports no error); 3.22 writes ASCII
+        # grid text whatever the name, and GDAL reads it by content
+        raw = QgsProcessingUtils.generateTempFilename("rts_idw.tif")
         try:
             extent = f"{x0!r},{x0 + cols * step!r},{y0 - rows * step!r},{y0!r} [{site.crs}]"
             out = processing.run("qgis:idwinterpolation", {

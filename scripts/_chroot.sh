@@ -34,7 +34,7 @@ chroot_umount_all() {
 # The pseudo file systems that apt's maintainer scripts, Qt and multiprocessing need.
 chroot_mount_system() {
   chroot_mount_fs proc "$1/proc"
-  chroot_mount_fs sysfs "$1/sys"
+  chroot_mount /sys "$1/sys"
   chroot_mount /dev "$1/dev"
   chroot_mount_fs tmpfs "$1/dev/shm"
 }

@@ -120,7 +120,7 @@ def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
            "--json", "--workers", "1"]
     kills = 0
     for _ in range(5):
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                 env=env)
         time.sleep(rng.uniform(0.5, 3.0))
         if proc.poll() is None:

@@ -46,6 +46,29 @@ def diphorm_provider(qgis_app, qgis_processing):
 
 
 @pytest.fixture
+def layer_tree_view(qgis_iface, monkeypatch):
+    """A real ``QgsLayerTreeView`` of the project's tree behind ``iface.layerTreeView()``.
+
+    QGIS's own post-processing (``processing.gui.Postprocessing.handleAlgorithmResults``, what
+    the window runs when an algorithm ends) asks the window for its layer tree view in QGIS 3.40
+    and 3.44 (3.22 does not); pytest-qgis 2.1's mock window has none.
+    """
+    from qgis.core import QgsLayerTreeModel, QgsProject
+    from qgis.gui import QgsLayerTreeView
+
+    if hasattr(qgis_iface, "layerTreeView"):
+        yield qgis_iface.layerTreeView()
+        return
+    view = QgsLayerTreeView()
+    model = QgsLayerTreeModel(QgsProject.instance().layerTreeRoot())
+    view.setModel(model)
+    monkeypatch.setattr(qgis_iface, "layerTreeView", lambda: view, raising=False)
+    yield view
+    monkeypatch.undo()
+    view.setModel(None)
+
+
+@pytest.fixture
 def run_alg(diphorm_provider):
     """``run_alg(alg_id, params) -> result dict`` through ``processing.run``.
 

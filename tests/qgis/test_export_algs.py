@@ -94,7 +94,8 @@ def test_export_names_follow_the_core(diphorm_provider):
     assert WHAT == EXPORTS
 
 
-def test_export_products_writes_opens_and_loads_styled(ran_site, store_counts, tmp_path):
+def test_export_products_writes_opens_and_loads_styled(ran_site, store_counts, tmp_path,
+                                                       layer_tree_view):
     """The whole record, every product: files in OUT/cam1/<period>/, each output opened, and
     the map raster, arrows and node series loaded into the project with their styles."""
     import processing

@@ -141,7 +141,7 @@ def test_temporal_properties_show_one_day_of_the_series(qgis_app):
     del layer
 
 
-def test_style_output_styles_the_loaded_algorithm_output(run_alg, tmp_path):
+def test_style_output_styles_the_loaded_algorithm_output(run_alg, tmp_path, layer_tree_view):
     """diphorm:imagedisplacement's node layer is loaded with the nodes_px style."""
     from processing.gui.Postprocessing import handleAlgorithmResults
     from qgis.core import QgsApplication
