@@ -6,7 +6,10 @@ qgis_apt_pkgs=(qgis python3-qgis qgis-providers \
   python3-numpy python3-scipy python3-opencv python3-skimage python3-rasterio python3-geopandas \
   python3-shapely python3-pyproj python3-matplotlib python3-fiona python3-pil python3-pytest \
   python3-sklearn \
-  python3-venv python3-pip gdal-bin proj-bin)
+  python3-venv python3-pip gdal-bin proj-bin \
+  python3-distributed python3-psycopg2 postgresql postgresql-postgis)
+# (the last four: issue 14's dask executor and PostGIS store; the tests start their own
+# throwaway PostgreSQL server, tests/pgserver.py — nothing is started system-wide)
 # Pure-Python extras: from Debian where it has them, else pip installs them into the venv.
 qgis_apt_optional=(python3-defusedxml python3-piexif python3-exifread python3-pyftpdlib)
 # From PyPI into the --system-site-packages venv: what Debian lacks and that does not link GDAL.
