@@ -91,11 +91,7 @@ class Nodes3D:
 
 def _tangent_plane_end(depth_map: DepthMap, x, y, xe, ye, start) -> np.ndarray:
     """Where the ray of ``(xe, ye)`` meets the tangent plane of the surface at ``start``."""
-    from .surface._depthmap import VALID, _bilinear
-
-    ok = depth_map.valid == VALID
-    n = np.stack([_bilinear(np.where(ok, depth_map.normal[..., k], np.nan), x, y)
-                  for k in range(3)], axis=-1)
+    n = depth_map.sample_normal(x, y)
     with np.errstate(invalid="ignore", divide="ignore"):
         n /= np.linalg.norm(n, axis=1, keepdims=True)
         ray = depth_map.rays_cam(xe, ye) @ depth_map.camera.R      # world direction

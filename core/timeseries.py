@@ -13,17 +13,21 @@ pair itself), and a redundant network of each photo with its previous ``k`` (the
 idea of InSAR time series applied to DIC: noise does not random-walk, a bad pair is outvoted and a
 gap is bridged by the longer pairs).
 
-* **Weights.** A pair's weight is ``1 / σ_p²`` with ``σ_p`` the median 1σ of the pair's valid
-  nodes (the pair's quality: light, haze), the same for every node, so that nodes with the same
-  set of valid pairs share one normal matrix (solved once, many right-hand sides). A node's own
-  1σ is that of its pattern scaled by the RMS ratio of its σ to the pairs' σ.
+* **Weights.** Each node weighs each of its pairs by ``1 / σ[p, n]²``, the 1σ of that node in
+  that pair: the correlation's σ rises where the node's patch changed between the two photos
+  (vegetation, a snow patch, a shadow edge) and with it the error (on the bundled site the
+  pair-node error grows 5× from the lowest to the highest σ ratio; correlation 0.73), so a bad
+  pair of one node no longer counts like its good ones. The node's 1σ follows from its own
+  normal matrix (nodes with the same valid pairs share the design, each has its own weights).
+  ``weighting="pair"`` gives every node of a pair the pair's median σ instead (the pair's light
+  and haze only), and scales a node's 1σ by the RMS ratio of its σ to the pairs'.
 * **Gaps.** Where a node's valid pairs leave a date unconnected to the start of its record
   (NCC or percentile filters on a pair, a missing depth at the end point), the date's value is
   **interpolated** linearly in time between its neighbours (one added equation per unconnected
-  group of dates, weighted like a typical pair, so it fixes the free offset without moving what
-  the data decide); the flag marks the date whose step was interpolated (the later dates of the
-  group add measured steps to it) and σ grows accordingly. The last date of a record with no
-  data is continued at the previous velocity.
+  group of dates, weighted like the node's median pair, so it fixes the free offset without
+  moving what the data decide); the flag marks the date whose step was interpolated (the later
+  dates of the group add measured steps to it) and σ grows accordingly. The last date of a
+  record with no data is continued at the previous velocity.
 * **Never interpolated.** A node that has no valid pair at all keeps NaN (its status — masked,
   θ, no depth — says why).
 * **Surface epochs.** A node whose ground changed with a new surface epoch (a collapse) restarts
@@ -40,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["NetworkSolution", "pairs_for", "solve_network", "PAIRINGS"]
+__all__ = ["NetworkSolution", "pairs_for", "solve_network", "PAIRINGS", "WEIGHTINGS"]
 
 #: Pairing strategies (see :func:`pairs_for`).
 PAIRINGS = ("consecutive", "reference", "network")
@@ -194,7 +198,12 @@ def _solve_segment(t, pairs, w, seg, valid_p):
     return np.array(rows).reshape(len(rows), m), np.array(wts), np.array(kinds), interp
 
 
-def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None) -> NetworkSolution:
+#: How :func:`solve_network` weighs a node's pairs (see the module text).
+WEIGHTINGS = ("node", "pair")
+
+
+def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
+                  weighting: str = "node") -> NetworkSolution:
     """Cumulative displacement per node and date from pair displacements (see the module text).
 
     Parameters
@@ -212,11 +221,16 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None) -> Netw
     restart : array (N,) int, optional
         For each node, the index of the date where its record restarts at 0 (a new surface
         epoch changed its ground); 0 = no restart.
+    weighting : {"node", "pair"}
+        ``node``: each node weighs its pairs by its own ``1/σ[p, n]²``; ``pair``: by the pair's
+        median σ (the same for every node).
 
     Returns
     -------
     NetworkSolution
     """
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"weighting must be one of {', '.join(WEIGHTINGS)}, got {weighting!r}")
     t = np.asarray(t_days, dtype=np.float64)
     T = t.size
     pairs = [(int(i), int(j)) for i, j in pairs]
@@ -242,10 +256,16 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None) -> Netw
     # a pair's weight: its median σ over its valid nodes
     sig_p = np.array([np.median(s[q, ok[q]]) if ok[q].any() else np.inf for q in range(P)])
     w = np.where(np.isfinite(sig_p), 1.0 / np.square(sig_p), 0.0)
-    ratio = np.where(ok, s / np.where(np.isfinite(sig_p), sig_p, 1.0)[:, None], np.nan)
-    n_ok = ok.sum(axis=0)
-    sq = np.where(ok, np.square(np.nan_to_num(ratio)), 0.0).sum(axis=0)
-    node_scale = np.where(n_ok > 0, np.sqrt(sq / np.maximum(n_ok, 1)), 1.0)
+    if weighting == "node":
+        # each node's own σ in each pair (zero where the node has no valid value)
+        w_node = np.where(ok, 1.0 / np.square(np.where(ok, s, 1.0)), 0.0)
+        node_scale = np.ones(N)
+    else:
+        w_node = np.broadcast_to(w[:, None], (P, N))
+        ratio = np.where(ok, s / np.where(np.isfinite(sig_p), sig_p, 1.0)[:, None], np.nan)
+        n_ok = ok.sum(axis=0)
+        sq = np.where(ok, np.square(np.nan_to_num(ratio)), 0.0).sum(axis=0)
+        node_scale = np.where(n_ok > 0, np.sqrt(sq / np.maximum(n_ok, 1)), 1.0)
 
     out = np.full((T, N, 3), np.nan)
     sig = np.full((T, N), np.nan)
@@ -277,19 +297,27 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None) -> Netw
             G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p)
             G = G[:, 1:]                              # the anchor (first date) is 0
             rhs = np.zeros((len(kinds), nodes.size, 3))
+            wn = np.empty((len(kinds), nodes.size))   # weight of each row for each node
+            data = kinds >= 0
             for r, q in enumerate(kinds):
                 if q >= 0:
                     rhs[r] = d[q][nodes]
-            A = G.T @ (G * wts[:, None])
-            b = np.einsum("rk,r,rnc->knc", G, wts, rhs)
+                    wn[r] = w_node[q, nodes]
+            if weighting == "node" and data.any():
+                # the interpolation rows weigh like the node's median pair of the segment
+                wn[~data] = np.median(wn[data], axis=0)[None, :]
+            elif not data.all():
+                wn[~data] = wts[~data, None]
+            A = np.einsum("rk,rn,rl->nkl", G, wn, G)
+            b = np.einsum("rk,rn,rnc->nkc", G, wn, rhs)
             try:
                 cov = np.linalg.inv(A)
             except np.linalg.LinAlgError:
                 cov = np.linalg.pinv(A)
-            x = np.einsum("kl,lnc->knc", cov, b)
+            x = np.einsum("nkl,nlc->knc", cov, b)
             out[lo + 1:hi, nodes] = x
-            sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-            sig[lo + 1:hi, nodes] = sd[:, None] * node_scale[nodes][None, :]
+            sd = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0, None))   # (n, k)
+            sig[lo + 1:hi, nodes] = sd.T * node_scale[nodes][None, :]
             interp[lo:hi, nodes] = seg_interp[:, None]
     return NetworkSolution(disp_mm=out, sigma_mm=sig, interpolated=interp, start=start,
                            measured=measured, n_patterns=len(keys))

@@ -85,6 +85,10 @@ def register(subparsers, common) -> None:
     e.add_argument("--radius", type=float, metavar="M",
                    help="radius around a target whose nodes are averaged, m (default: the "
                         "larger of 5 m and one grid spacing on the ground)")
+    e.add_argument("--weights", choices=("sigma", "equal"), default="sigma",
+                   help="how the nodes near a target are averaged: sigma (default) weighs "
+                        "each by its inverse distance times the inverse variance of its series "
+                        "over the compared period; equal: the inverse distance only")
     e.set_defaults(run=evaluate_command)
     register_export(subparsers, common)
 
@@ -167,7 +171,8 @@ def evaluate_command(args):
 
     site = load_site(args.site)
     with open_site_store(site, create=False) as store:
-        r = evaluate_site(site, store, camera=args.camera, radius_m=args.radius)
+        r = evaluate_site(site, store, camera=args.camera, radius_m=args.radius,
+                          weights=args.weights)
     return CommandResult(summary=r, text=format_evaluation(r))
 
 

@@ -91,8 +91,37 @@ def write_depth_map(depth_map: DepthMap, out_dir, figures: bool = False) -> Path
     return path
 
 
-def read_depth_map(folder) -> DepthMap:
-    """Read a folder written by :func:`write_depth_map`."""
+#: The arrays of a depth map as the monitoring run reads them (``arrays/<name>.npy``).
+_ARRAYS = ("depth", "normal", "valid", "theta_deg", "gsd_m", "range_m")
+
+
+def _save_npy(path: Path, array: np.ndarray) -> None:
+    """``array`` as ``path`` (.npy), written to a hidden temporary name and renamed."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as fh:
+        np.save(fh, np.ascontiguousarray(array))
+    os.replace(tmp, path)
+
+
+def _mapped(folder: Path, jpath: Path):
+    """The arrays of ``folder`` memory-mapped from ``arrays/`` (None if not written yet)."""
+    adir = folder / "arrays"
+    paths = [adir / f"{k}.npy" for k in _ARRAYS]
+    if not all(p.is_file() for p in paths):
+        return None
+    if min(p.stat().st_mtime for p in paths) < jpath.stat().st_mtime:
+        return None                      # older than the depth map: rebuilt since
+    return {k: np.load(p, mmap_mode="r") for k, p in zip(_ARRAYS, paths)}
+
+
+def read_depth_map(folder, mmap: bool = False) -> DepthMap:
+    """Read a folder written by :func:`write_depth_map`.
+
+    ``mmap=True`` memory-maps the arrays from ``folder/arrays/*.npy`` (written from the
+    GeoTIFFs the first time, the same numbers to the last bit): a reader that samples a few
+    thousand nodes then touches a few pages instead of decoding ~1 GB at 18 MP (float64 XYZ,
+    normals, bands). The arrays are read-only.
+    """
     d = Path(folder)
     jpath = d / "depthmap.json"
     if not jpath.is_file():
@@ -106,6 +135,20 @@ def read_depth_map(folder) -> DepthMap:
     if meta.get("format") != DEPTHMAP_FORMAT:
         raise InputError(f"{jpath}: not a DIPHORM depth map (format {meta.get('format')!r})")
     camera = Camera.from_dict(meta["camera"], source=str(jpath))
+    if mmap:
+        arrays = _mapped(d, jpath)
+        if arrays is None:
+            dm = read_depth_map(d)
+            (d / "arrays").mkdir(exist_ok=True)
+            for k in _ARRAYS:
+                _save_npy(d / "arrays" / f"{k}.npy", getattr(dm, k))
+            arrays = _mapped(d, jpath)
+        if arrays["depth"].shape != (camera.height, camera.width):
+            raise InputError(f"{d}/arrays: depth is {arrays['depth'].shape[1]}×"
+                             f"{arrays['depth'].shape[0]} but the camera is {camera.width}×"
+                             f"{camera.height}; delete the folder to rebuild the depth map")
+        return DepthMap(camera=camera, crs=meta.get("crs"), metadata=meta.get("metadata", {}),
+                        **arrays)
     files = meta["files"]
     xyz = read_raster(d / files["xyz"])[0]
     normal = read_raster(d / files["normal"])[0]
@@ -175,19 +218,23 @@ def camera_hash(camera: Camera, **params) -> str:
 
 
 def cached_depth_map(camera: Camera, surface_path, cache_dir, crs: str | None = None,
-                     progress=None, is_cancelled=None, **params) -> tuple[DepthMap, Path, bool]:
+                     progress=None, is_cancelled=None, mmap: bool = False,
+                     **params) -> tuple[DepthMap, Path, bool]:
     """The depth map of ``camera`` on a surface file, from ``cache_dir`` when already built.
 
     The cache entry is ``cache_dir/depthmaps/<camera hash>_<surface file hash>/``; a change of
     pose, intrinsics, parameters or of the file's bytes gives a new entry. Returns
-    ``(depth_map, folder, hit)``.
+    ``(depth_map, folder, hit)``; ``mmap=True`` returns the cached map memory-mapped (see
+    :func:`read_depth_map`), also right after building it.
     """
     key = f"{camera_hash(camera, crs=crs, **params)}_{file_hash(surface_path)}"
     folder = Path(cache_dir) / "depthmaps" / key
     if (folder / "depthmap.json").is_file():
-        return read_depth_map(folder), folder, True
+        return read_depth_map(folder, mmap=mmap), folder, True
     surface = open_surface(surface_path, crs=crs)
     dm = build_depth_map(camera, surface, progress=progress, is_cancelled=is_cancelled, **params)
     dm.metadata["cache_key"] = key
     write_depth_map(dm, folder)
+    if mmap:
+        dm = read_depth_map(folder, mmap=True)
     return dm, folder, False

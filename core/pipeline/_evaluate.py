@@ -2,14 +2,21 @@
 
 For sites that carry a truth (``[truth]`` in ``site.toml``: the synthetic ones):
 
-* **RTS targets** — DIPHORM's cumulative 3D displacement at each target (the inverse-distance
-  mean of the measured nodes within ``radius_m`` of it, map distance) against the target's true
+* **RTS targets** — DIPHORM's cumulative 3D displacement at each target (the weighted mean of
+  the measured nodes within ``radius_m`` of it, map distance) against the target's true
   displacement over the same dates: ``rmse_mm`` (RMS of the 3D vector error), ``bias_mm``
   (mean error of the magnitude), ``gsd_mm`` (median GSD of the nodes used), ``n`` (dates).
   A target destroyed during the record is reported as not surviving and left out of the totals.
+* **Target weights** (``weights``): ``"sigma"`` (default) — the inverse distance times the
+  inverse variance ``1/(σ_0² + σ_k²)`` of the node's series between the target's first date and
+  the compared one: the series says which of its few nodes near a target it trusts (a patch
+  reaching into vegetation, a snow patch on one date), and a mean of measurements of unequal
+  precision weighs them so. ``"equal"`` — the inverse distance only.
 * **ROIs** — per phase (before and after the collapse the truth records), the mean velocity of
-  the ROI (magnitude of the mean displacement of its nodes over the phase, mm/day) against the
-  same quantity from the truth at the same nodes: error in %.
+  the ROI (magnitude of the mean displacement of its nodes over the phase, mm/day, the plain
+  mean of the products' ROI statistics) against the same quantity from the truth at the same
+  nodes: error in %. (Weighting the ROI means by the series' σ made the post-collapse phase
+  worse on the bundled site: the marginal σ of a date says little about one phase's precision.)
 * **Stable control zone** — the ROI whose ``zone`` is ``stable`` (ground the truth says does not
   move), without the anchor nodes used for stabilisation: the median apparent motion at the end
   of the record, ``stable_mm`` and in pixels ``stable_px`` (mm / GSD).
@@ -26,7 +33,7 @@ import numpy as np
 
 from ..errors import ConfigError, InputError
 
-__all__ = ["evaluate_site"]
+__all__ = ["evaluate_site", "WEIGHTS"]
 
 
 def _parse(t: str) -> dt.datetime:
@@ -44,22 +51,39 @@ def _true_targets(path: Path):
             for k, vs in out.items()}
 
 
+#: Weightings of the spatial means (see the module text).
+WEIGHTS = ("sigma", "equal")
+
+
+def _inverse_variance(sig_a, sig_b) -> np.ndarray:
+    """``1/(σ_a² + σ_b²)`` (the two ends' 1σ, taken as independent: the conservative bound);
+    1 for all when any variance is missing or zero (no information)."""
+    var = np.square(sig_a) + np.square(sig_b)
+    if not (np.isfinite(var).all() and (var > 0).all()):
+        return np.ones(np.shape(var))
+    return 1.0 / var
+
+
 def _interp_xyz(ts, xyz, t):
     if t < ts[0] - 1800 or t > ts[-1] + 1800:
         return None
     return np.array([np.interp(t, ts, xyz[:, c]) for c in range(3)])
 
 
-def evaluate_site(site, store, camera: str | None = None, radius_m: float | None = None) -> dict:
+def evaluate_site(site, store, camera: str | None = None, radius_m: float | None = None,
+                  weights: str = "sigma") -> dict:
     """Compare the stored record of one camera with the site's truth (see the module text)."""
     from ..store import _monitoring as ms
     from ..synthetic import true_displacement
+
+    if weights not in WEIGHTS:
+        raise ValueError(f"weights must be one of {', '.join(WEIGHTS)}, got {weights!r}")
 
     if not site.truth:
         raise ConfigError(f"{site.file}: the site has no [truth] table: evaluate compares a "
                           "synthetic site's record with its truth")
     cam = site.camera(camera).id if camera else site.cameras[0].id
-    times, disp, status, restart, _ = ms.series_arrays(store, cam)
+    times, disp, status, restart, sig = ms.series_arrays(store, cam)
     if len(times) < 2:
         raise InputError(f"the store of {site.root} has no series for camera {cam}: run "
                          "`diphorm run` first")
@@ -118,7 +142,10 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
                 if not ok.any():
                     continue
                 dd = disp[k, near[ok]] - disp[k0, near[ok]]
-                meas = (dd * w[ok, None]).sum(axis=0) / w[ok].sum()
+                wk = w[ok]
+                if weights == "sigma":
+                    wk = wk * _inverse_variance(sig[k, near[ok]], sig[k0, near[ok]])
+                meas = (dd * wk[:, None]).sum(axis=0) / wk.sum()
                 tru = (pk - p0) * 1000.0
                 errs.append(meas - tru)
                 mags_m.append(np.linalg.norm(meas))
@@ -195,6 +222,7 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
                 if not keep.any():
                     continue
                 ids = sel_p[keep]
+                # the measurement and the truth averaged over the same nodes, the same way
                 meas = np.linalg.norm(np.mean(disp[b, ids] - disp[a, ids], axis=0)) / days
                 v_true = np.linalg.norm(np.mean(tru[keep], axis=0)) / days
                 err = 100.0 * (meas - v_true) / v_true if v_true > 0.05 else None
@@ -205,4 +233,5 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
                     "error_pct": None if err is None else round(float(err), 1)})
             rois[rid] = rec
     return {"camera": cam, "dates": len(times), "from": times[0], "to": times[-1],
+            "weights": weights,
             "targets": targets, "rois": rois, "stable_mm": stable_mm, "stable_px": stable_px}

@@ -88,11 +88,17 @@ def _file_hash(path) -> str | None:
     return file_hash(path) if path is not None and Path(path).is_file() else None
 
 
+#: Default low-pass (px) of the vegetation pixels before correlation (``run.vegetation_sigma_px``).
+VEGETATION_SIGMA_PX = 8.0
+
+
 def run_settings(site) -> dict:
-    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``."""
+    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``, ``weighting``."""
     r = getattr(site, "run", None) or {}
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
-            "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers")}
+            "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers"),
+            "weighting": r.get("weighting", "node"),
+            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -107,6 +113,10 @@ def _dic_params(site, workers_per_unit):
 def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
     """Hash of what decides a pair's numbers: camera, masks, surface, DIC, stabilisation."""
     dic = {k: v for k, v in dic.items() if k != "workers"}
+    extra = {}
+    if run_settings(site)["vegetation_sigma_px"] > 0:
+        # only when on, so that the pairs of a store made before the setting existed stay valid
+        extra["vegetation_sigma_px"] = run_settings(site)["vegetation_sigma_px"]
     return _hash({
         "camera": {k: camera.to_dict()[k] for k in ("K", "dist", "R", "t", "width", "height")},
         "masks": {k: _file_hash(p) for k, p in sorted(cam.masks.items())},
@@ -114,7 +124,7 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
         "mask_space": cam.mask_space,
         "surface": _file_hash(surface.file) if surface.file else _file_hash(surface.dem),
         "dic": dic, "projection": site.projection, "stabilise": site.stabilise,
-        "control_roi": site.run.get("control_roi"),
+        "control_roi": site.run.get("control_roi"), **extra,
     })
 
 
@@ -149,13 +159,10 @@ def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
                 raise ConfigError(f"surface {ep.id}: file not found: {src} (site.toml "
                                   "[[surfaces]]); the photos of this epoch are not processed")
             progress_text(f"{cam_id}: depth map of surface {ep.id}")
-            dm, folder, hit = cached_depth_map(camera, src, cache_dir, crs=site.crs)
-            if not hit:
-                # the workers read it from the cache: use the same numbers here, so that a
-                # run resumed after a kill writes the same node rows to the last digit
-                from ..io.depthmap_io import read_depth_map
-
-                dm = read_depth_map(folder)
+            # the workers memory-map it from the cache: read it the same way here (this also
+            # writes the arrays once), so that a run resumed after a kill writes the same node
+            # rows to the last digit
+            dm, folder, hit = cached_depth_map(camera, src, cache_dir, crs=site.crs, mmap=True)
             out[ep.id] = (dm, folder)
             log.info("depth map %s/%s: %s", cam_id, ep.id, "cached" if hit else "built")
         except DiphormError as exc:
@@ -219,8 +226,8 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
                    else np.zeros((camera.height, camera.width), bool))
         if not control.any() and veg is None:
             out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
-                          "space": cam.mask_space, "aoi_img": aoi, "stable_img": stable,
-                          "control_img": control}
+                          "vegetation": None, "space": cam.mask_space, "aoi_img": aoi,
+                          "stable_img": stable, "control_img": control}
             continue
         key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
                      "stable": _file_hash(cam.masks.get("stable")),
@@ -230,15 +237,18 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
         folder.mkdir(parents=True, exist_ok=True)
         a = aoi | control if aoi is not None else control
         s = stable & ~control
-        paths = {}
-        for name, img in (("aoi", a), ("stable", s)):
+        paths = {"vegetation": None}
+        for name, img in (("aoi", a), ("stable", s), ("vegetation", veg)):
+            if img is None:
+                continue
             p = folder / f"{cam.id}_{ep_id}_{name}_{key}.png"
             if not p.is_file():
                 tmp = p.with_name(p.stem + ".tmp.png")
                 cv2.imwrite(str(tmp), img.astype(np.uint8) * 255)
                 tmp.replace(p)
             paths[name] = p
-        out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"], "space": "undistorted",
+        out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"],
+                      "vegetation": paths["vegetation"], "space": "undistorted",
                       "aoi_img": a, "stable_img": s, "control_img": control}
     return out
 
@@ -348,8 +358,11 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             camera_file=str(cam.file), depth_dir=str(depth[ep][1]), epoch=ep,
             aoi_mask=None if masks[ep]["aoi"] is None else str(masks[ep]["aoi"]),
             stable_mask=None if masks[ep]["stable"] is None else str(masks[ep]["stable"]),
+            vegetation_mask=None if masks[ep]["vegetation"] is None
+            else str(masks[ep]["vegetation"]),
             mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
+            vegetation_sigma_px=rs["vegetation_sigma_px"],
             stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:
@@ -388,6 +401,9 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         finally:
             if own:
                 executor.shutdown(wait=True, cancel_futures=True)
+            from ._unit import clear_caches
+
+            clear_caches()          # in-process executors kept them in this process
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report)
     _drift(site, store, cam_id, photos, report)
@@ -448,7 +464,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                                                  (None, ""))[1] == "done"]
     ids = [done[(photos[i].image, photos[j].image)][0] for i, j in used]
     key = _hash({"pairs": ids, "photos": [p.image for p in photos], "pairing": pairing,
-                 "restart_m": rs["restart_m"]})
+                 "restart_m": rs["restart_m"], "weighting": rs["weighting"]})
     meta_key = f"series:{cam_id}"
     if store.meta(meta_key) == key:
         return
@@ -473,7 +489,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                 prev = cur
     t0 = photos[0].time_utc
     t_days = np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos])
-    sol = solve_network(t_days, used, d, sig, valid, restart=restart)
+    sol = solve_network(t_days, used, d, sig, valid, restart=restart, weighting=rs["weighting"])
     vel = sol.velocity_mm_d(t_days)
     never = _never_status(status)
     rows = []

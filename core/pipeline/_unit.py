@@ -41,6 +41,8 @@ class PairTask:
     theta_max_deg: float = 70.0
     stabilise: dict = field(default_factory=dict)   # the site's [stabilise] table
     cache_dir: str | None = None
+    vegetation_mask: str | None = None   # same space as the other masks
+    vegetation_sigma_px: float = 0.0     # > 0: vegetation pixels low-passed before correlation
 
 
 @dataclass
@@ -73,7 +75,7 @@ def _depth_map(folder: str):
     """A worker keeps the depth maps it read (a process computes many pairs of one epoch)."""
     from ..io.depthmap_io import read_depth_map
 
-    return read_depth_map(folder)
+    return read_depth_map(folder, mmap=True)
 
 
 def _mask(path, space, camera, cache_dir):
@@ -86,6 +88,60 @@ def _mask(path, space, camera, cache_dir):
     if space == "original":
         m = undistort_image(m, camera, cache_dir=cache_dir, interpolation="linear")
     return m > 0
+
+
+def _file_key(path) -> tuple:
+    """A file's identity for the worker caches: path, size and modification time."""
+    st = Path(path).stat()
+    return (str(path), st.st_size, st.st_mtime_ns)
+
+
+@lru_cache(maxsize=6)
+def _cached_mask(key, space, camera_key, cache_dir):
+    """A pair's mask, read once per worker (the masks are the same for every pair of an
+    epoch; at 18 MP reading and thresholding one PNG costs ~0.4 s)."""
+    from ..camera import Camera
+
+    m = _mask(key[0], space, Camera.load(camera_key[0]), cache_dir)
+    m.flags.writeable = False
+    return m
+
+
+@lru_cache(maxsize=3)
+def _cached_photo(key, camera_key, cache_dir):
+    """A photo decoded to grey and undistorted (cubic), once per worker: the pairs of a day
+    share their photos (a network pairs the new photo with the k previous ones)."""
+    from ..camera import Camera, undistort_image
+    from ..io.images import read_image
+
+    # cubic resampling: 0.002–0.013 px less error than linear (benchmarks/error_budget.py)
+    img = undistort_image(read_image(key[0], grey=True), Camera.load(camera_key[0]),
+                          cache_dir=cache_dir, interpolation="cubic")
+    img.flags.writeable = False
+    return img
+
+
+def clear_caches() -> None:
+    """Forget the photos, masks and depth maps a process kept (the in-process executor calls
+    this after a camera's pairs, so that QGIS does not hold them)."""
+    for f in (_cached_photo, _cached_mask, _depth_map):
+        f.cache_clear()
+
+
+def soften_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float) -> np.ndarray:
+    """The photo with its vegetation pixels replaced by their Gaussian low-pass (σ in px).
+
+    Vegetation changes its texture from photo to photo; a patch that holds some of it matches
+    that texture too (on the bundled site a node whose 40 px patch is 10–25 % vegetation has
+    3.6× the error of a clean one). Low-passed, the vegetation keeps its mean brightness — the
+    patch's statistics barely change — but loses the fine pattern that misleads the match; the
+    rest of the patch decides.
+    """
+    import cv2
+
+    img = np.asarray(image, dtype=np.float32)
+    blur = cv2.GaussianBlur(img, (0, 0), sigmaX=float(sigma_px), borderType=cv2.BORDER_REFLECT)
+    return np.where(vegetation, blur, img)
 
 
 def _motion_record(motion) -> dict:
@@ -104,23 +160,29 @@ def run_pair(task: PairTask) -> PairOutcome:
     depth map…) is returned as ``failed`` with its message; a camera motion beyond
     ``max_shift_px`` as ``rejected`` ("recalibrate"). Anything else is a bug and propagates.
     """
-    from ..camera import Camera, undistort_image
+    from ..camera import Camera
     from ..dic import DicParams, match_grid
     from ..errors import DiphormError
-    from ..io.images import read_image
     from ..projection import project_nodes
 
     t0 = time.perf_counter()
     try:
         camera = Camera.load(task.camera_file)
         cache = task.cache_dir
-        # cubic resampling: 0.002–0.013 px less error than linear (benchmarks/error_budget.py)
-        ref = undistort_image(read_image(task.ref_path, grey=True), camera, cache_dir=cache,
-                              interpolation="cubic")
-        later = undistort_image(read_image(task.later_path, grey=True), camera, cache_dir=cache,
-                                interpolation="cubic")
+        cam_key = _file_key(task.camera_file)
+
+        def mask(path):
+            return None if path is None else _cached_mask(_file_key(path), task.mask_space,
+                                                          cam_key, cache)
+
+        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache)
+        later = _cached_photo(_file_key(task.later_path), cam_key, cache)
+        if task.vegetation_mask is not None and task.vegetation_sigma_px > 0:
+            veg = mask(task.vegetation_mask)
+            ref = soften_vegetation(ref, veg, task.vegetation_sigma_px)
+            later = soften_vegetation(later, veg, task.vegetation_sigma_px)
         params = DicParams(**task.dic)
-        aoi = _mask(task.aoi_mask, task.mask_space, camera, cache)
+        aoi = mask(task.aoi_mask)
         motion = None
         if task.stable_mask is not None:
             from ..stabilise import StabiliseParams, correlate_stabilised, stabilise_pair
@@ -129,7 +191,7 @@ def run_pair(task: PairTask) -> PairOutcome:
             # large search), then every node searched around its predicted position and the
             # motion removed position by position (paper §2.2; issue 9's models)
             sp = StabiliseParams.from_site(task.stabilise)
-            stable = _mask(task.stable_mask, task.mask_space, camera, cache)
+            stable = mask(task.stable_mask)
             cm = stabilise_pair(ref, later, camera, stable, sp, dic_params=params)
             result = correlate_stabilised(ref, later, cm, params, mask=aoi)
             motion = _motion_record(cm)

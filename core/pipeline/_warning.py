@@ -127,7 +127,8 @@ def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int 
         try:
             from ..io.depthmap_io import cached_depth_map
 
-            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs)
+            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs,
+                                       mmap=True)
             depth = dm.xyz
         except Exception as exc:  # noqa: BLE001 - a location is a bonus, the event is not
             log.warning("collapse of %s not located on the map: %s", cam_id, exc)

@@ -165,16 +165,24 @@ class DepthMap:
         return self.xyz_at_depth(x, y, self.sample_depth(x, y))
 
     def sample(self, name: str, x, y) -> np.ndarray:
-        """Bilinear value of a scalar band (``"theta_deg"``, ``"gsd_m"``, ``"range_m"``)."""
-        band = getattr(self, name)
-        vals = _bilinear(np.where(self.valid == VALID, band, np.nan), x, y)
-        return vals
+        """Bilinear value of a scalar band (``"theta_deg"``, ``"gsd_m"``, ``"range_m"``);
+        NaN unless the 4 neighbours are valid."""
+        return _bilinear(getattr(self, name), x, y, valid=self.valid)
+
+    def sample_normal(self, x, y) -> np.ndarray:
+        """Bilinear normal ``(N, 3)`` (not renormalised); NaN unless the 4 neighbours are
+        valid."""
+        return np.stack([_bilinear(self.normal[..., k], x, y, valid=self.valid)
+                         for k in range(3)], axis=-1)
 
     def fraction_valid(self) -> float:
         return float(np.mean(self.valid == VALID))
 
 
-def _bilinear(a: np.ndarray, x, y) -> np.ndarray:
+def _bilinear(a: np.ndarray, x, y, valid: np.ndarray | None = None) -> np.ndarray:
+    """Bilinear ``a`` at ``(x, y)``; NaN outside, where a neighbour is NaN, or (with ``valid``)
+    where a neighbour's code is not :data:`VALID` — the same as masking ``a`` first, but only
+    the four neighbours of each point are read (a memory-mapped map stays on disk)."""
     x = np.atleast_1d(np.asarray(x, dtype=np.float64))
     y = np.atleast_1d(np.asarray(y, dtype=np.float64))
     h, w = a.shape
@@ -187,6 +195,10 @@ def _bilinear(a: np.ndarray, x, y) -> np.ndarray:
     x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
     v = ((a[y0, x0] * (1 - fx) + a[y0, x1] * fx) * (1 - fy)
          + (a[y1, x0] * (1 - fx) + a[y1, x1] * fx) * fy)
+    if valid is not None:
+        bad = ((valid[y0, x0] != VALID) | (valid[y0, x1] != VALID)
+               | (valid[y1, x0] != VALID) | (valid[y1, x1] != VALID))
+        v = np.where(bad, np.nan, v)
     out[ok] = v
     return out
 

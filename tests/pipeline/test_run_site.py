@@ -235,6 +235,13 @@ def test_evaluate_and_export_read_the_run(site_copy, capsys):
     assert measured and all(t["gsd_mm"] > 0 and t["n"] >= 1 for t in measured)
     # the synthetic site holds its stable ROI out of the motion fit: the control zone exists
     assert ev["stable_px"] is not None
+    # the weights apply to the targets' means only: the ROIs' plain means are the same
+    assert ev["weights"] == "sigma"
+    assert main(["evaluate", str(site_copy), "--json", "--weights", "equal"]) == 0
+    eq = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert eq["weights"] == "equal" and eq["rois"] == ev["rois"]
+    assert {k: t["nodes"] for k, t in eq["targets"].items()} == {
+        k: t["nodes"] for k, t in ev["targets"].items()}
     # export on its own, a sub-period, a few products
     out = site_copy / "exported"
     assert main(["export", str(site_copy), "--what", "arrows,series", "--out", str(out),

@@ -216,3 +216,58 @@ def test_crs_mismatch_between_camera_and_surface():
     cam = look_at((E0 + 5, N0, H0 + 5), (E0 + 5, N0 + 50, H0 + 5), 400, 100, 80)
     with pytest.raises(SurfaceError, match="EPSG:32632.*reproject"):
         build_depth_map(cam, PointSurface(pts, crs="EPSG:32632"))
+
+
+def test_a_memory_mapped_depth_map_samples_exactly_like_the_geotiffs(tmp_path):
+    """``read_depth_map(mmap=True)`` writes ``arrays/*.npy`` once and maps them: every array and
+    every sample equals the GeoTIFF read bit for bit (node rows must not depend on how the map
+    was read: the kill-safety test compares stores to the last digit). Points next to the hole
+    and beyond the outline test the validity of the four neighbours."""
+    import os
+
+    from diphorm.core.io.depthmap_io import read_depth_map, write_depth_map
+
+    rng = np.random.default_rng(4)
+    p0 = np.array([E0 - 10, N0 + 50, H0])
+    pts = plane_points(p0, [1, 0, 0], [0, 0, 1.0], 20, 12, 0.08, rng)
+    hole = (np.abs(pts[:, 0] - E0) < 2) & (np.abs(pts[:, 2] - H0 - 6) < 2)
+    cam = look_at((E0, N0, H0 + 6), (E0, N0 + 50, H0 + 6), 400, 240, 200)
+    write_depth_map(build_depth_map(cam, PointSurface(pts[~hole], crs=cam.crs)), tmp_path / "dm")
+    tif = read_depth_map(tmp_path / "dm")
+    mapped = read_depth_map(tmp_path / "dm", mmap=True)
+    assert sorted(p.name for p in (tmp_path / "dm" / "arrays").iterdir()) == [
+        "depth.npy", "gsd_m.npy", "normal.npy", "range_m.npy", "theta_deg.npy", "valid.npy"]
+    for name in ("depth", "normal", "valid", "theta_deg", "gsd_m", "range_m"):
+        a, b = getattr(tif, name), getattr(mapped, name)
+        assert isinstance(b, np.memmap) and not b.flags.writeable
+        assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=True), name
+    x = rng.uniform(-2, 402, 5000)
+    y = rng.uniform(-2, 242, 5000)
+    np.testing.assert_array_equal(mapped.sample_xyz(x, y), tif.sample_xyz(x, y))
+    for band in ("theta_deg", "gsd_m", "range_m"):
+        got = mapped.sample(band, x, y)
+        # the old definition: the band masked by validity, then bilinear
+        from diphorm.core.surface._depthmap import _bilinear
+
+        want = _bilinear(np.where(tif.valid == VALID, getattr(tif, band), np.nan), x, y)
+        np.testing.assert_array_equal(got, want)
+        assert np.isnan(got).any() and np.isfinite(got).any()
+    # arrays older than the depth map (rebuilt since) are written again
+    old = (tmp_path / "dm" / "arrays" / "depth.npy")
+    os.utime(old, (1, 1))
+    read_depth_map(tmp_path / "dm", mmap=True)
+    assert old.stat().st_mtime > 1
+
+
+def test_mapped_arrays_of_another_size_are_refused(tmp_path):
+    from diphorm.core.errors import InputError
+    from diphorm.core.io.depthmap_io import read_depth_map, write_depth_map
+
+    rng = np.random.default_rng(5)
+    pts = plane_points(np.array([E0 - 10, N0 + 50, H0]), [1, 0, 0], [0, 0, 1.0], 20, 12, 0.1, rng)
+    cam = look_at((E0, N0, H0 + 6), (E0, N0 + 50, H0 + 6), 200, 120, 100)
+    write_depth_map(build_depth_map(cam, PointSurface(pts, crs=cam.crs)), tmp_path / "dm")
+    read_depth_map(tmp_path / "dm", mmap=True)
+    np.save(tmp_path / "dm" / "arrays" / "depth.npy", np.zeros((10, 10)))
+    with pytest.raises(InputError, match="delete the folder"):
+        read_depth_map(tmp_path / "dm", mmap=True)

@@ -138,3 +138,50 @@ def test_bad_shapes_are_named():
     with pytest.raises(ValueError, match="pair"):
         solve_network([0, 1], [(1, 0)], np.zeros((1, 3, 3)), np.ones((1, 3)),
                       np.ones((1, 3), bool))
+
+
+def test_node_weighting_outvotes_one_nodes_bad_pair_that_pair_weighting_keeps(rng):
+    """One node has a 30 mm error in one pair and says so (its σ there is 10× its others');
+    the other nodes of that pair are fine, so the pair's median σ is unchanged. Weighting by
+    the node's own σ moves that node's series 25× less than weighting by the pair's σ;
+    the other nodes get the same answer either way (a tolerance of 1e-9 mm: round-off)."""
+    t = np.arange(12, dtype=float)
+    truth = _truth(t, 30, rng)
+    pairs = pairs_for(len(t), "network", k=3)
+    d = _observe(truth, pairs, 0, rng, noise=False)
+    sig = np.full(d.shape[:2], 1.0)
+    q = pairs.index((5, 6))
+    d[q, 0] += 30.0
+    sig[q, 0] = 10.0
+    ok = np.ones(d.shape[:2], bool)
+    err = {}
+    for weighting in ("pair", "node"):
+        sol = solve_network(t, pairs, d, sig, ok, weighting=weighting)
+        err[weighting] = float(np.abs(sol.disp_mm[:, 0] - truth[:, 0]).max())
+        np.testing.assert_allclose(sol.disp_mm[:, 1:], truth[:, 1:], atol=1e-9)
+    assert err["pair"] > 5.0
+    assert err["node"] < err["pair"] / 25.0
+
+
+def test_node_weighting_gives_each_node_the_sigma_of_its_own_pairs(rng):
+    """σ of the series from the node's own σ: a node measured twice as precisely in every pair
+    has half the series σ (exact: the normal matrix scales with 1/σ²), and its stated σ matches
+    the scatter of 400 noisy nodes within 15 %."""
+    t = np.arange(20, dtype=float)
+    truth = _truth(t, 400, rng)
+    pairs = pairs_for(len(t), "network", k=3)
+    sig = np.where(np.arange(400) < 200, 1.0, 2.0)[None, :].repeat(len(pairs), axis=0)
+    noise = rng.normal(size=(len(pairs), 400, 3)) * sig[..., None]
+    d = np.stack([truth[j] - truth[i] for i, j in pairs]) + noise
+    sol = solve_network(t, pairs, d, sig, np.ones(sig.shape, bool), weighting="node")
+    np.testing.assert_allclose(sol.sigma_mm[1:, 200], 2.0 * sol.sigma_mm[1:, 0], rtol=1e-9)
+    for nodes in (slice(0, 200), slice(200, 400)):
+        e = sol.disp_mm[-1, nodes] - truth[-1, nodes]
+        assert np.sqrt(np.mean(e ** 2)) == pytest.approx(
+            float(np.median(sol.sigma_mm[-1, nodes])), rel=0.15)
+
+
+def test_an_unknown_weighting_is_named():
+    with pytest.raises(ValueError, match="weighting"):
+        solve_network([0, 1], [(0, 1)], np.zeros((1, 1, 3)), np.ones((1, 1)),
+                      np.ones((1, 1), bool), weighting="median")
