@@ -108,15 +108,19 @@ def _cached_mask(key, space, camera_key, cache_dir):
 
 
 @lru_cache(maxsize=3)
-def _cached_photo(key, camera_key, cache_dir):
-    """A photo decoded to grey and undistorted (cubic), once per worker: the pairs of a day
-    share their photos (a network pairs the new photo with the k previous ones)."""
+def _cached_photo(key, camera_key, cache_dir, vegetation=None):
+    """A photo decoded to grey and undistorted (cubic), its vegetation low-passed when
+    ``vegetation = (mask key, mask space, σ px)``; once per worker: the pairs of a day share
+    their photos (a network pairs the new photo with the k previous ones)."""
     from ..camera import Camera, undistort_image
     from ..io.images import read_image
 
     # cubic resampling: 0.002–0.013 px less error than linear (benchmarks/error_budget.py)
     img = undistort_image(read_image(key[0], grey=True), Camera.load(camera_key[0]),
                           cache_dir=cache_dir, interpolation="cubic")
+    if vegetation is not None:
+        veg_key, space, sigma = vegetation
+        img = soften_vegetation(img, _cached_mask(veg_key, space, camera_key, cache_dir), sigma)
     img.flags.writeable = False
     return img
 
@@ -175,12 +179,11 @@ def run_pair(task: PairTask) -> PairOutcome:
             return None if path is None else _cached_mask(_file_key(path), task.mask_space,
                                                           cam_key, cache)
 
-        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache)
-        later = _cached_photo(_file_key(task.later_path), cam_key, cache)
+        veg = None
         if task.vegetation_mask is not None and task.vegetation_sigma_px > 0:
-            veg = mask(task.vegetation_mask)
-            ref = soften_vegetation(ref, veg, task.vegetation_sigma_px)
-            later = soften_vegetation(later, veg, task.vegetation_sigma_px)
+            veg = (_file_key(task.vegetation_mask), task.mask_space, task.vegetation_sigma_px)
+        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache, veg)
+        later = _cached_photo(_file_key(task.later_path), cam_key, cache, veg)
         params = DicParams(**task.dic)
         aoi = mask(task.aoi_mask)
         motion = None
