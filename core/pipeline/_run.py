@@ -221,19 +221,26 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
         # (benchmarks/error_budget.py); the run does not correlate them
         aoi = aoi & ~veg
     out = {}
+    folder = Path(cache_dir) / "masks"
     for ep_id, (dm, _) in depth_maps.items():
-        control = (_control_pixels(site, dm, stable) if stable is not None
-                   else np.zeros((camera.height, camera.width), bool))
+        key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
+                     "stable": _file_hash(cam.masks.get("stable")),
+                     "vegetation": _file_hash(cam.masks.get("vegetation")), "epoch": ep_id,
+                     "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
+        written = folder / f"{cam.id}_{ep_id}_stable_{key}.png"
+        if stable is None:
+            control = np.zeros((camera.height, camera.width), bool)
+        elif written.is_file():
+            # the control pixels are the stable ones this key's stabilising mask left out
+            # (finding them through the depth map costs ~10 s at 18 MP, every run)
+            control = stable & ~(cv2.imread(str(written), cv2.IMREAD_GRAYSCALE) > 0)
+        else:
+            control = _control_pixels(site, dm, stable)
         if not control.any() and veg is None:
             out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
                           "vegetation": None, "space": cam.mask_space, "aoi_img": aoi,
                           "stable_img": stable, "control_img": control}
             continue
-        key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
-                     "stable": _file_hash(cam.masks.get("stable")),
-                     "vegetation": _file_hash(cam.masks.get("vegetation")), "epoch": ep_id,
-                     "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
-        folder = Path(cache_dir) / "masks"
         folder.mkdir(parents=True, exist_ok=True)
         a = aoi | control if aoi is not None else control
         s = stable & ~control
@@ -493,22 +500,21 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     vel = sol.velocity_mm_d(t_days)
     never = _never_status(status)
     rows = []
+    nodes = list(range(n_nodes))
     for ti, p in enumerate(photos):
+        # one date's rows built column by column (at 18 MP a date has ~11 000 nodes)
         tu = p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
         disp = sol.disp_mm[ti]
         mag = np.linalg.norm(disp, axis=1)
-        for n in range(n_nodes):
-            if not sol.measured[n]:
-                st = never[n]
-            elif sol.interpolated[ti, n]:
-                st = "interpolated"
-            else:
-                st = "ok"
-            rows.append((cam_id, n, epochs[ti].id if ti >= restart[n] or restart[n] == 0
-                         else epochs[0].id, tu, p.day, _fl(disp[n, 0]), _fl(disp[n, 1]),
-                         _fl(disp[n, 2]), _fl(mag[n]), _fl(sol.sigma_mm[ti, n]),
-                         _fl(vel[ti, n]), int(sol.interpolated[ti, n]),
-                         int(sol.start[ti, n] and ti > 0), st, pairing))
+        st = np.where(~sol.measured, never,
+                      np.where(sol.interpolated[ti], "interpolated", "ok")).tolist()
+        ep = [epochs[ti].id if ti >= r or r == 0 else epochs[0].id for r in restart.tolist()]
+        cols = [_none_where_nan(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
+                                             sol.sigma_mm[ti], vel[ti])]
+        interp = sol.interpolated[ti].astype(int).tolist()
+        start = (sol.start[ti] & (ti > 0)).astype(int).tolist()
+        rows += zip([cam_id] * n_nodes, nodes, ep, [tu] * n_nodes, [p.day] * n_nodes, *cols,
+                    interp, start, st, [pairing] * n_nodes)
     ms.write_series(store, cam_id, pairing, rows)
     store.set_meta(meta_key, key)
     creport["series_rows"] = len(rows)
@@ -516,20 +522,25 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
 
 
-def _fl(v):
-    v = float(v)
-    return v if np.isfinite(v) else None
+def _none_where_nan(a) -> list:
+    """Python floats, None where not finite (the store's NULL)."""
+    a = np.asarray(a, dtype=np.float64)
+    o = a.astype(object)
+    o[~np.isfinite(a)] = None
+    return o.tolist()
 
 
 def _never_status(status: np.ndarray) -> np.ndarray:
-    """For nodes never valid: their most frequent status over the pairs (masked, theta…)."""
+    """For nodes never valid: their most frequent status over the pairs (masked, theta…);
+    a tie goes to the status first in alphabetical order."""
     P, N = status.shape
     out = np.full(N, "missing", dtype="U16")
     if P == 0:
         return out
-    for n in range(N):
-        vals, counts = np.unique(status[:, n], return_counts=True)
-        out[n] = vals[np.argmax(counts)]
+    vals, codes = np.unique(status, return_inverse=True)
+    counts = np.zeros((vals.size, N), np.int64)
+    np.add.at(counts, (codes.reshape(P, N), np.arange(N)[None, :]), 1)
+    out[:] = vals[np.argmax(counts, axis=0)]
     return out
 
 
