@@ -11,6 +11,8 @@ the grid is not a map — the CRS of the *values* is in ``depthmap.json``):
 ``range_m.tif``    float32: distance from the camera centre, metres
 ``valid.tif``      uint8: 1 valid, 0 no data / sky, 2 occluded, 3 outside the scan
 ``depthmap.json``  format, camera, CRS, codes, files, construction parameters, statistics
+``arrays/*.npy``   (written by ``read_depth_map(mmap=True)``) depth, normal, valid, θ, GSD,
+                   range as the reader holds them, memory-mapped by the run's workers
 """
 
 from __future__ import annotations
