@@ -92,11 +92,17 @@ def _file_hash(path) -> str | None:
     return file_hash(path) if path is not None and Path(path).is_file() else None
 
 
+#: Default low-pass (px) of the vegetation pixels before correlation (``run.vegetation_sigma_px``).
+VEGETATION_SIGMA_PX = 8.0
+
+
 def run_settings(site) -> dict:
-    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``."""
+    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``, ``weighting``."""
     r = getattr(site, "run", None) or {}
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
-            "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers")}
+            "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers"),
+            "weighting": r.get("weighting", "node"),
+            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -111,6 +117,10 @@ def _dic_params(site, workers_per_unit):
 def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
     """Hash of what decides a pair's numbers: camera, masks, surface, DIC, stabilisation."""
     dic = {k: v for k, v in dic.items() if k != "workers"}
+    extra = {}
+    if run_settings(site)["vegetation_sigma_px"] > 0:
+        # only when on, so that the pairs of a store made before the setting existed stay valid
+        extra["vegetation_sigma_px"] = run_settings(site)["vegetation_sigma_px"]
     return _hash({
         "camera": {k: camera.to_dict()[k] for k in ("K", "dist", "R", "t", "width", "height")},
         "masks": {k: _file_hash(p) for k, p in sorted(cam.masks.items())},
@@ -118,7 +128,7 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
         "mask_space": cam.mask_space,
         "surface": _file_hash(surface.file) if surface.file else _file_hash(surface.dem),
         "dic": dic, "projection": site.projection, "stabilise": site.stabilise,
-        "control_roi": site.run.get("control_roi"),
+        "control_roi": site.run.get("control_roi"), **extra,
     })
 
 
@@ -164,13 +174,10 @@ def _depth_maps(site, camera, epochs, cache_dir, report, cam_id, progress_text):
                 raise ConfigError(f"surface {ep.id}: file not found: {src} (site.toml "
                                   "[[surfaces]]); the photos of this epoch are not processed")
             progress_text(f"{cam_id}: depth map of surface {ep.id}")
-            dm, folder, hit = cached_depth_map(camera, src, cache_dir, crs=site.crs)
-            if not hit:
-                # the workers read it from the cache: use the same numbers here, so that a
-                # run resumed after a kill writes the same node rows to the last digit
-                from ..io.depthmap_io import read_depth_map
-
-                dm = read_depth_map(folder)
+            # the workers memory-map it from the cache: read it the same way here (this also
+            # writes the arrays once), so that a run resumed after a kill writes the same node
+            # rows to the last digit
+            dm, folder, hit = cached_depth_map(camera, src, cache_dir, crs=site.crs, mmap=True)
             out[ep.id] = (dm, folder)
             log.info("depth map %s/%s: %s", cam_id, ep.id, "cached" if hit else "built")
         except DiphormError as exc:
@@ -229,31 +236,41 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
         # (benchmarks/error_budget.py); the run does not correlate them
         aoi = aoi & ~veg
     out = {}
+    folder = Path(cache_dir) / "masks"
     for ep_id, (dm, _) in depth_maps.items():
-        control = (_control_pixels(site, dm, stable) if stable is not None
-                   else np.zeros((camera.height, camera.width), bool))
-        if not control.any() and veg is None:
-            out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
-                          "space": cam.mask_space, "aoi_img": aoi, "stable_img": stable,
-                          "control_img": control}
-            continue
         key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
                      "stable": _file_hash(cam.masks.get("stable")),
                      "vegetation": _file_hash(cam.masks.get("vegetation")), "epoch": ep_id,
                      "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
-        folder = Path(cache_dir) / "masks"
+        written = folder / f"{cam.id}_{ep_id}_stable_{key}.png"
+        if stable is None:
+            control = np.zeros((camera.height, camera.width), bool)
+        elif written.is_file():
+            # the control pixels are the stable ones this key's stabilising mask left out
+            # (finding them through the depth map costs ~10 s at 18 MP, every run)
+            control = stable & ~(cv2.imread(str(written), cv2.IMREAD_GRAYSCALE) > 0)
+        else:
+            control = _control_pixels(site, dm, stable)
+        if not control.any() and veg is None:
+            out[ep_id] = {"aoi": cam.masks.get("aoi"), "stable": cam.masks.get("stable"),
+                          "vegetation": None, "space": cam.mask_space, "aoi_img": aoi,
+                          "stable_img": stable, "control_img": control}
+            continue
         folder.mkdir(parents=True, exist_ok=True)
         a = aoi | control if aoi is not None else control
         s = stable & ~control
-        paths = {}
-        for name, img in (("aoi", a), ("stable", s)):
+        paths = {"vegetation": None}
+        for name, img in (("aoi", a), ("stable", s), ("vegetation", veg)):
+            if img is None:
+                continue
             p = folder / f"{cam.id}_{ep_id}_{name}_{key}.png"
             if not p.is_file():
                 tmp = p.with_name(p.stem + ".tmp.png")
                 cv2.imwrite(str(tmp), img.astype(np.uint8) * 255)
                 tmp.replace(p)
             paths[name] = p
-        out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"], "space": "undistorted",
+        out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"],
+                      "vegetation": paths["vegetation"], "space": "undistorted",
                       "aoi_img": a, "stable_img": s, "control_img": control}
     return out
 
@@ -362,12 +379,18 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             camera_file=str(cam.file), depth_dir=str(depth[ep][1]), epoch=ep,
             aoi_mask=None if masks[ep]["aoi"] is None else str(masks[ep]["aoi"]),
             stable_mask=None if masks[ep]["stable"] is None else str(masks[ep]["stable"]),
+            vegetation_mask=None if masks[ep]["vegetation"] is None
+            else str(masks[ep]["vegetation"]),
             mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
+            vegetation_sigma_px=rs["vegetation_sigma_px"],
             stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:
+        from ._unit import clear_caches
+
         with contextlib.ExitStack() as stack:
+            stack.callback(clear_caches)        # in-process executors kept them in this process
             if units is None:
                 units = stack.enter_context(unit_executor(site, options))
             for n_done, res in enumerate(units.run(run_pair, tasks, is_cancelled), 1):
@@ -477,7 +500,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     key = _hash({"pairs": [(photos[i].image, photos[j].image, settings[epochs[i].id])
                            for i, j in used],
                  "photos": [p.image for p in photos], "pairing": pairing,
-                 "restart_m": rs["restart_m"]})
+                 "restart_m": rs["restart_m"], "weighting": rs["weighting"]})
     meta_key = f"series:{cam_id}"
     if store.meta(meta_key) == key:
         return
@@ -502,26 +525,25 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                 prev = cur
     t0 = photos[0].time_utc
     t_days = np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos])
-    sol = solve_network(t_days, used, d, sig, valid, restart=restart)
+    sol = solve_network(t_days, used, d, sig, valid, restart=restart, weighting=rs["weighting"])
     vel = sol.velocity_mm_d(t_days)
     never = _never_status(status)
     rows = []
+    nodes = list(range(n_nodes))
     for ti, p in enumerate(photos):
+        # one date's rows built column by column (at 18 MP a date has ~11 000 nodes)
         tu = p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
         disp = sol.disp_mm[ti]
         mag = np.linalg.norm(disp, axis=1)
-        for n in range(n_nodes):
-            if not sol.measured[n]:
-                st = never[n]
-            elif sol.interpolated[ti, n]:
-                st = "interpolated"
-            else:
-                st = "ok"
-            rows.append((cam_id, n, epochs[ti].id if ti >= restart[n] or restart[n] == 0
-                         else epochs[0].id, tu, p.day, _fl(disp[n, 0]), _fl(disp[n, 1]),
-                         _fl(disp[n, 2]), _fl(mag[n]), _fl(sol.sigma_mm[ti, n]),
-                         _fl(vel[ti, n]), int(sol.interpolated[ti, n]),
-                         int(sol.start[ti, n] and ti > 0), st, pairing))
+        st = np.where(~sol.measured, never,
+                      np.where(sol.interpolated[ti], "interpolated", "ok")).tolist()
+        ep = [epochs[ti].id if ti >= r or r == 0 else epochs[0].id for r in restart.tolist()]
+        cols = [_none_where_nan(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
+                                             sol.sigma_mm[ti], vel[ti])]
+        interp = sol.interpolated[ti].astype(int).tolist()
+        start = (sol.start[ti] & (ti > 0)).astype(int).tolist()
+        rows += zip([cam_id] * n_nodes, nodes, ep, [tu] * n_nodes, [p.day] * n_nodes, *cols,
+                    interp, start, st, [pairing] * n_nodes)
     ms.write_series(store, cam_id, pairing, rows)
     store.set_meta(meta_key, key)
     creport["series_rows"] = len(rows)
@@ -529,20 +551,25 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
 
 
-def _fl(v):
-    v = float(v)
-    return v if np.isfinite(v) else None
+def _none_where_nan(a) -> list:
+    """Python floats, None where not finite (the store's NULL)."""
+    a = np.asarray(a, dtype=np.float64)
+    o = a.astype(object)
+    o[~np.isfinite(a)] = None
+    return o.tolist()
 
 
 def _never_status(status: np.ndarray) -> np.ndarray:
-    """For nodes never valid: their most frequent status over the pairs (masked, theta…)."""
+    """For nodes never valid: their most frequent status over the pairs (masked, theta…);
+    a tie goes to the status first in alphabetical order."""
     P, N = status.shape
     out = np.full(N, "missing", dtype="U16")
     if P == 0:
         return out
-    for n in range(N):
-        vals, counts = np.unique(status[:, n], return_counts=True)
-        out[n] = vals[np.argmax(counts)]
+    vals, codes = np.unique(status, return_inverse=True)
+    counts = np.zeros((vals.size, N), np.int64)
+    np.add.at(counts, (codes.reshape(P, N), np.arange(N)[None, :]), 1)
+    out[:] = vals[np.argmax(counts, axis=0)]
     return out
 
 

@@ -131,7 +131,8 @@ def camera_collapse_events(site, store, cam_id: str, photos, last: int = 40,
         try:
             from ..io.depthmap_io import cached_depth_map
 
-            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs)
+            dm, _, _ = cached_depth_map(camera, epoch.file or epoch.dem, cache, crs=site.crs,
+                                       mmap=True)
         except Exception as exc:  # noqa: BLE001 - a location is a bonus, the event is not
             log.warning("collapse of %s not located on the map: %s", cam_id, exc)
             continue
