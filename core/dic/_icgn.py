@@ -17,8 +17,9 @@ Uncertainty: ``Cov(p) ≈ s² H⁻¹`` with ``s² = Σ r² / (P² − 2)`` the r
 levels²) at convergence — the Gauss–Newton propagation of the grey-level noise of both images.
 ``sigma = sqrt(trace(Cov)/2)`` px, the RMS of the 1σ of u and v. (:func:`match_grid`
 multiplies it by ``sqrt(4π σ²)``, σ² the variance of the smoothing — the B-spline's own and any
-added Gaussian —, the number of pixels over which it correlates the residuals.) It ignores interpolation bias; when the residual is mostly
-interpolation mismatch rather than noise (very clean images) it overestimates the scatter.
+added Gaussian —, the number of pixels over which it correlates the residuals.) It ignores
+interpolation bias; when the residual is mostly interpolation mismatch rather than noise (very
+clean images) it overestimates the scatter.
 """
 
 from __future__ import annotations

@@ -56,13 +56,13 @@ def zncc_search(ref: np.ndarray, dfm: np.ndarray, top: np.ndarray, left: np.ndar
     hi_x = np.minimum(w - patch - x0, side - 1)
     tm = cv2.matchTemplate
     method = cv2.TM_CCOEFF_NORMED
-    for i, (t, l, a, b, ly, lx, hy, hx) in enumerate(zip(
+    for i, (t, lf, a, b, ly, lx, hy, hx) in enumerate(zip(
             top.tolist(), left.tolist(), y0.tolist(), x0.tolist(), lo_y.tolist(),
             lo_x.tolist(), hi_y.tolist(), hi_x.tolist())):
         if hy < ly or hx < lx:
             continue
         win = dfm[a + ly:a + hy + patch, b + lx:b + hx + patch]
-        grid[i, ly:hy + 1, lx:hx + 1] = tm(win, ref[t:t + patch, l:l + patch], method)
+        grid[i, ly:hy + 1, lx:hx + 1] = tm(win, ref[t:t + patch, lf:lf + patch], method)
     g = np.arange(side)
     vy = (g[None, :] >= lo_y[:, None]) & (g[None, :] <= hi_y[:, None])
     vx = (g[None, :] >= lo_x[:, None]) & (g[None, :] <= hi_x[:, None])

@@ -36,8 +36,8 @@ def test_band_filters_equal_the_whole_image_filters(pair, order):
     want = reference_patches(*whole, top, left, p)
     # float32 rounding of the same 5-tap sums
     np.testing.assert_allclose(kmat, want, atol=1e-3, rtol=0)
-    for i, (t, l) in enumerate(zip(top, left)):
-        assert std[i] == pytest.approx(ref[t:t + p, l:l + p].astype(float).std(), rel=1e-9)
+    for i, (t, lf) in enumerate(zip(top, left)):
+        assert std[i] == pytest.approx(ref[t:t + p, lf:lf + p].astype(float).std(), rel=1e-9)
 
 
 def test_search_equals_a_direct_zncc(pair):
