@@ -2,9 +2,10 @@
 
 Select in the Layers panel either
 
-* the ``nodes`` layer of a site's store (``SITE/diphorm.gpkg``, or a DIPHORM product layer in
-  ``SITE/products/``) and click on the map: the nearest node with a usable value (within 3
-  screen pixels or one node spacing, whichever is larger) — or
+* the ``nodes`` layer of a site's store (``SITE/diphorm.gpkg``, a DIPHORM product layer in
+  ``SITE/products/``, or the site project's "node grid (store)" / "node series (temporal)"
+  layer, which may come from a PostGIS store) and click on the map: the nearest node with a
+  usable value (within 3 screen pixels or one node spacing, whichever is larger) — or
 * a polygon layer (the site's ``rois.gpkg``…) and click inside a polygon: the mean of the nodes
   inside it (the store is then the one of the DIPHORM nodes layer of the project).
 
@@ -12,12 +13,17 @@ The dock plots dE, dN, dZ and the magnitude (mm) against the date, the 1σ band 
 magnitude, hollow markers on the days filled by interpolation, dotted lines where the record
 restarts on a new surface; the series of the nearest RTS target (``[targets]`` of the site, at
 most :data:`TARGET_RADIUS_M` away) dashed on the same axes. It exports the plot (PNG) and the
-series (CSV). The data come from :mod:`diphorm.core.pipeline._history`.
+series (CSV). The data come from :mod:`diphorm.core.pipeline._history`, read through the
+core's :class:`~diphorm.core.store.Store` of either back end: a PostGIS layer names its site
+folder in :data:`~diphorm.diphorm_qgis.store_layers.SITE_PROPERTY` (the site's ``[store]``
+gives the database and schema; the core connects with the URL's service file and
+``~/.pgpass``, never a password of the project).
 """
 
 from __future__ import annotations
 
 import sqlite3
+from dataclasses import dataclass
 from pathlib import Path
 
 from qgis.core import (
@@ -46,6 +52,7 @@ from qgis.PyQt.QtWidgets import (
 from ..core.errors import DiphormError
 from ..core.pipeline import _history as hist
 from .compat import MESSAGE_INFO, MESSAGE_WARNING, qgis_enum
+from .store_layers import SITE_PROPERTY
 
 try:  # matplotlib >= 3.5 picks the Qt binding QGIS runs on (Qt 5 or Qt 6)
     from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
@@ -95,10 +102,67 @@ def _is_store(path: Path) -> bool:
     return {"nodes", "series", "diphorm_meta"} <= names
 
 
-def store_of_layer(layer) -> Path | None:
+@dataclass(frozen=True)
+class PostgisSiteStore:
+    """The PostGIS store of the site in ``site_root`` (its ``site.toml``'s ``[store]``)."""
+
+    site_root: Path
+
+    @property
+    def site_file(self) -> Path:
+        return self.site_root / "site.toml"
+
+    def open(self):
+        from ..core.site import load_site
+        from ..core.store import open_site_store
+
+        return open_site_store(load_site(self.site_file, check_files=False), create=False)
+
+    def __str__(self) -> str:
+        return f"the PostGIS store of {self.site_root}"
+
+
+def _site_root(layer) -> Path | None:
+    """The site folder a point layer names (:data:`SITE_PROPERTY`; a relative one is relative
+    to the folder of the layer's project); None when it names none."""
+    value = layer.customProperty(SITE_PROPERTY) if isinstance(layer, QgsVectorLayer) else None
+    if not value or layer.geometryType() == POLYGON:
+        return None
+    root = Path(str(value))
+    if not root.is_absolute():
+        project = layer.project() or QgsProject.instance()
+        if not project.absolutePath():
+            return None
+        root = Path(project.absolutePath()) / root
+    return root.resolve()
+
+
+def _postgis_site_store(layer) -> PostgisSiteStore | None:
+    """The store of a point layer that names its site (:data:`SITE_PROPERTY`) when that
+    site's store is in PostGIS."""
+    from ..core.errors import ConfigError
+    from ..core.site import load_site
+
+    root = _site_root(layer)
+    if root is None:
+        return None
+    ref = PostgisSiteStore(root)
+    try:
+        site = load_site(ref.site_file, check_files=False)
+    except (ConfigError, OSError):
+        return None
+    return ref if (site.store or {}).get("url") else None
+
+
+def store_of_layer(layer):
     """The DIPHORM store behind ``layer``: the ``nodes`` layer of a store, or a point layer of
     a site's ``products/`` folder, at most :data:`PRODUCT_DEPTH` folders down (its
-    ``SITE/diphorm.gpkg``); None for any other layer."""
+    ``SITE/diphorm.gpkg``, a Path); a layer of the site project that names its site
+    (:data:`SITE_PROPERTY`) whose store is in PostGIS (a :class:`PostgisSiteStore`); None for
+    any other layer."""
+    pg = _postgis_site_store(layer)
+    if pg is not None:
+        return pg
     path, name = _layer_file(layer)
     if path is None or layer.geometryType() == POLYGON:
         return None
@@ -121,24 +185,33 @@ def project_store_layer(project=None):
     return None
 
 
+def _stamp(ref, store) -> tuple:
+    """What changes when a run rewrites the store: the GeoPackage's modification time and
+    size; a PostGIS store's runs (their number, last id and last end)."""
+    if isinstance(ref, PostgisSiteStore):
+        return tuple(store.query("SELECT count(*), max(id), max(ended_utc) FROM runs")[0])
+    stat = ref.stat()
+    return stat.st_mtime_ns, stat.st_size
+
+
 class _StoreData:
     """What the tool keeps of one store between clicks: its node index and RTS targets
-    (read again when the file changes)."""
+    (read again when a run changed the store)."""
 
-    def __init__(self, path: Path):
-        self.path = path
+    def __init__(self, ref):
+        self.ref = ref
         self.stamp = None
         self.index = None
         self.targets = None
         self.target_note = ""
 
     def refresh(self, store) -> None:
-        stat = self.path.stat()
-        stamp = (stat.st_mtime_ns, stat.st_size)
+        stamp = _stamp(self.ref, store)
         if stamp == self.stamp:
             return
         self.index = hist.node_index(store)
-        site_file = self.path.parent / "site.toml"
+        site_file = (self.ref.site_file if isinstance(self.ref, PostgisSiteStore)
+                     else self.ref.parent / "site.toml")
         self.targets, self.target_note = None, ""
         if site_file.is_file():
             try:
@@ -187,8 +260,8 @@ class HistoryMapTool(QgsMapToolEmitPoint):
         q = xform.transform(QgsPointXY(point.x() + tol, point.y()))
         return p, ((p.x() - q.x()) ** 2 + (p.y() - q.y()) ** 2) ** 0.5
 
-    def _data(self, path: Path, store) -> _StoreData:
-        data = self._stores.setdefault(str(path), _StoreData(path))
+    def _data(self, ref, store) -> _StoreData:
+        data = self._stores.setdefault(str(ref), _StoreData(ref))
         data.refresh(store)
         return data
 
@@ -203,16 +276,18 @@ class HistoryMapTool(QgsMapToolEmitPoint):
                  else self.canvas().currentLayer())
         if isinstance(layer, QgsVectorLayer) and layer.geometryType() == POLYGON:
             return self._roi_clicked(layer, point)
-        path = store_of_layer(layer) if layer is not None else None
-        if path is None:
+        ref = store_of_layer(layer) if layer is not None else None
+        if ref is None:
             self.say(tr("Select the 'nodes' layer of a site's diphorm.gpkg (Layer › Add Layer › "
-                        "Add Vector Layer…, SITE/diphorm.gpkg, layer 'nodes') or a ROI polygon "
-                        "layer in the Layers panel, then click on the map."), MESSAGE_WARNING)
+                        "Add Vector Layer…, SITE/diphorm.gpkg, layer 'nodes'), the 'node grid "
+                        "(store)' layer of the site project (a GeoPackage or PostGIS store) or "
+                        "a ROI polygon layer in the Layers panel, then click on the map."),
+                     MESSAGE_WARNING)
             return None
         try:
             p, tol = self._to_layer(layer, point)
-            with hist_store(path) as store:
-                data = self._data(path, store)
+            with hist_store(ref) as store:
+                data = self._data(ref, store)
                 spacing = data.index.spacing_m
                 tol_m = max(tol, spacing if spacing == spacing else 0.0)  # NaN: one node
                 found = hist.nearest_node(store, data.index, p.x(), p.y(), tol_m)
@@ -227,7 +302,7 @@ class HistoryMapTool(QgsMapToolEmitPoint):
             self.say(tr(f"The click is outside the area of {layer.name()}'s CRS "
                         f"({layer.crs().authid()}): {exc}"), MESSAGE_WARNING)
             return None
-        except (DiphormError, ValueError, sqlite3.Error) as exc:
+        except (DiphormError, ValueError, *_DB_ERRORS) as exc:
             self.say(str(exc), MESSAGE_WARNING)
             return None
         return self._show(history, data, store_crs)
@@ -236,7 +311,8 @@ class HistoryMapTool(QgsMapToolEmitPoint):
         nodes_layer = project_store_layer(self.project)
         if nodes_layer is None:
             self.say(tr("A ROI's history needs the site's store: add the 'nodes' layer of "
-                        "SITE/diphorm.gpkg to the project, select the ROI layer again, then "
+                        "SITE/diphorm.gpkg (or the site project's 'node grid (store)') to the "
+                        "project, select the ROI layer again, then "
                         "click inside a polygon."), MESSAGE_WARNING)
             return None
         try:
@@ -257,13 +333,13 @@ class HistoryMapTool(QgsMapToolEmitPoint):
         name = str(feature[names[0]]) if names else f"{layer.name()} {feature.id()}"
         geom = QgsGeometry(feature.geometry())
         geom.transform(QgsCoordinateTransform(layer.crs(), nodes_layer.crs(), self.project))
-        path = store_of_layer(nodes_layer)
+        ref = store_of_layer(nodes_layer)
         try:
-            with hist_store(path) as store:
-                data = self._data(path, store)
+            with hist_store(ref) as store:
+                data = self._data(ref, store)
                 history = hist.roi_history(store, geom.asWkt(), name=name)
                 store_crs = nodes_layer.crs()
-        except (DiphormError, ValueError, sqlite3.Error) as exc:
+        except (DiphormError, ValueError, *_DB_ERRORS) as exc:
             self.say(str(exc), MESSAGE_WARNING)
             return None
         return self._show(history, data, store_crs)
@@ -309,11 +385,26 @@ class HistoryMapTool(QgsMapToolEmitPoint):
             self.marker = None
 
 
-def hist_store(path: Path):
-    """The store, opened as the core opens it (fails on a store of a newer DIPHORM)."""
+def hist_store(ref):
+    """The store (a GeoPackage path or a :class:`PostgisSiteStore`), opened as the core opens
+    it (fails on a store of a newer DIPHORM)."""
+    if isinstance(ref, PostgisSiteStore):
+        return ref.open()
     from ..core.store import Store
 
-    return Store.open(path, create=False)
+    return Store.open(ref, create=False)
+
+
+def _db_errors() -> tuple:
+    """The database errors a click reports in the message bar (psycopg2's when installed)."""
+    try:
+        import psycopg2
+    except ImportError:
+        return (sqlite3.Error,)
+    return sqlite3.Error, psycopg2.Error
+
+
+_DB_ERRORS = _db_errors()
 
 
 # ----------------------------------------------------------------------------------- the dock

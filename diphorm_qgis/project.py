@@ -10,6 +10,7 @@ node grid and the series are the store's live layers (:mod:`.store_layers`).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from qgis.core import (
@@ -23,7 +24,7 @@ from qgis.core import (
     QgsVectorLayer,
 )
 
-from .store_layers import store_nodes_layer, store_series_layer
+from .store_layers import SITE_PROPERTY, store_nodes_layer, store_series_layer
 from .styles import apply_style, set_temporal_instant
 
 __all__ = ["build_site_project", "latest_products"]
@@ -118,6 +119,10 @@ def build_site_project(site_dir, out_path, camera: str | None = None) -> Path:
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     project.writeEntryBool("Paths", "/Absolute", False)     # relative paths
+    rel = os.path.relpath(Path(site.root).resolve(), out.resolve().parent)
+    for lyr in layers:  # the site folder of the store's layers, relative too (history tool)
+        if lyr.customProperty(SITE_PROPERTY) is not None:
+            lyr.setCustomProperty(SITE_PROPERTY, rel)
     if not project.write(str(out)):
         raise OSError(f"cannot write the project {out}: {project.error()}")
     project.clear()

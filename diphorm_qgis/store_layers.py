@@ -8,6 +8,10 @@ configuration named by ``[store] authcfg`` — never from ``site.toml``. The ser
 live query of the store (``series`` joined with each node's position on its surface epoch),
 so every geologist's QGIS shows the last run without an export; it is styled like the product
 layer and its ``time_utc`` drives the temporal controller.
+
+Both layers name their site folder in the custom property :data:`SITE_PROPERTY` (saved with the
+project), so the history map tool finds the site's store and RTS targets from a PostGIS layer,
+which has no file beside a ``site.toml``.
 """
 
 from __future__ import annotations
@@ -20,7 +24,11 @@ from qgis.core import QgsDataSourceUri, QgsVectorLayer
 from .compat import SSL_PREFER, WKB_POINT_Z
 from .styles import apply_style, set_temporal_instant
 
-__all__ = ["postgis_uri", "store_nodes_layer", "store_series_layer"]
+__all__ = ["SITE_PROPERTY", "postgis_uri", "store_nodes_layer", "store_series_layer"]
+
+#: The layer's custom property holding its site folder: an absolute path, or one relative to
+#: the project's folder (the site project, :func:`~.project.build_site_project`).
+SITE_PROPERTY = "diphorm/site"
 
 #: The series layer's columns (the product layer's names; ``time_utc`` a timestamp).
 _SERIES_SQL = (
@@ -89,13 +97,21 @@ def store_nodes_layer(site, name: str = "node grid (store)") -> QgsVectorLayer:
     or the ``nodes`` table of the site's PostGIS schema."""
     pg = _postgis(site)
     if pg is None:
-        return QgsVectorLayer(f"{Path(site.root) / 'diphorm.gpkg'}|layername=nodes", name, "ogr")
-    url, schema, authcfg = pg
-    uri = postgis_uri(url, authcfg)
-    uri.setDataSource(schema, "nodes", "geom", "", "fid")
-    uri.setWkbType(WKB_POINT_Z)
-    uri.setSrid(_srid(site))
-    return QgsVectorLayer(uri.uri(False), name, "postgres")
+        layer = QgsVectorLayer(f"{Path(site.root) / 'diphorm.gpkg'}|layername=nodes", name,
+                               "ogr")
+    else:
+        url, schema, authcfg = pg
+        uri = postgis_uri(url, authcfg)
+        uri.setDataSource(schema, "nodes", "geom", "", "fid")
+        uri.setWkbType(WKB_POINT_Z)
+        uri.setSrid(_srid(site))
+        layer = QgsVectorLayer(uri.uri(False), name, "postgres")
+    return _with_site(layer, site)
+
+
+def _with_site(layer: QgsVectorLayer, site) -> QgsVectorLayer:
+    layer.setCustomProperty(SITE_PROPERTY, str(Path(site.root).resolve()))
+    return layer
 
 
 def store_series_layer(site, camera: str | None = None,
@@ -116,6 +132,6 @@ def store_series_layer(site, camera: str | None = None,
     uri.setSrid(_srid(site))
     layer = QgsVectorLayer(uri.uri(False), name, "postgres")
     if layer.isValid():
-        apply_style(layer, "nodes3d")
+        apply_style(layer, "nodes3d")  # a style's custom properties replace the layer's
         set_temporal_instant(layer, "time_utc")
-    return layer
+    return _with_site(layer, site)

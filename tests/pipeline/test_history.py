@@ -211,3 +211,39 @@ def test_csv_has_one_row_per_date_then_the_target(site, store, tmp_path):
     assert [r["interpolated"] for r in node_rows] == ["0", "0", "1", "0", "0"]
     rts_rows = [r for r in rows if r["rts_target"]]
     assert [float(r["rts_de_mm"]) for r in rts_rows] == pytest.approx([1, 3, 5, 1], abs=1e-3)
+
+
+def test_a_postgis_copy_of_the_store_gives_the_same_histories(store, postgis_server):
+    """The record copied into PostGIS (``copy_store``, as ``diphorm store copy``): the node
+    index, a node's series, the nearest-node search and a ROI's mean read through the PostGIS
+    store are the GeoPackage's, value for value (float64 both ways: exact)."""
+    from diphorm.core.store import copy_store
+
+    schema = "history_core"
+    try:
+        with Store.open_postgis(postgis_server.url, schema, crs=CRS) as pg:
+            copy_store(store, pg)
+        with Store.open_postgis(postgis_server.url, schema, create=False) as pg:
+            a, b = hist.node_index(store), hist.node_index(pg)
+            for key in ("camera", "node_id", "x", "y", "z"):
+                np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+            assert a.spacing_m == b.spacing_m == pytest.approx(SPACING, abs=1e-9)
+            x, y = node_xy(MASKED_NODE)
+            found = hist.nearest_node(pg, b, x, y, 2.5)
+            assert found == hist.nearest_node(store, a, x, y, 2.5)
+            assert found[1] != MASKED_NODE and found[2] == pytest.approx(SPACING, abs=1e-9)
+            polygon = (f"POLYGON(({X0 - 1} {Y0 - 1}, {X0 + 3} {Y0 - 1}, {X0 + 3} {Y0 + 3}, "
+                       f"{X0 - 1} {Y0 + 3}, {X0 - 1} {Y0 - 1}))")
+            for got, want in ((hist.node_history(pg, "cam1", 4),
+                               hist.node_history(store, "cam1", 4)),
+                              (hist.roi_history(pg, polygon, "A"),
+                               hist.roi_history(store, polygon, "A"))):
+                assert (got.label, got.time_utc, got.status, got.x, got.y, got.z) == \
+                    (want.label, want.time_utc, want.status, want.x, want.y, want.z)
+                for key in ("node_ids", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm",
+                            "interpolated", "restart", "n_nodes"):
+                    np.testing.assert_array_equal(getattr(got, key), getattr(want, key))
+            with pytest.raises(ValueError, match="no series for node 99 of camera 'cam1'"):
+                hist.node_history(pg, "cam1", 99)
+    finally:
+        postgis_server.drop_schema(schema)

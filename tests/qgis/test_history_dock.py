@@ -290,3 +290,155 @@ def test_plugin_menu_and_toolbar_activate_the_tool(qgis_app, qgis_canvas):
     QCoreApplication.sendPostedEvents(None, QEvent.Type.DeferredDelete)
     assert qgis_canvas.mapTool() is None and plugin.history_dock is None
     iface.removeToolBarIcon.assert_called_once_with(action)
+
+
+# ------------------------------------------------------------------------- a PostGIS store
+PG_SCHEMA = "history_dock"
+
+
+@pytest.fixture
+def pg_sites(qgis_app, postgis_server, tmp_path):
+    """The same record twice: ``gpkg`` (the GeoPackage site) and ``pg`` (a copy of the site
+    folder without ``diphorm.gpkg``, whose ``[store]`` is the record copied into PostGIS with
+    ``diphorm store copy``): a PostGIS layer can only read PostGIS."""
+    import shutil
+
+    from diphorm.core.cli import main
+
+    gpkg = S.make_history_site(tmp_path / "gpkg_site")
+    assert main(["store", "copy", str(gpkg), "--to", postgis_server.url, "--schema", PG_SCHEMA,
+                 "--quiet"]) == 0
+    pg = tmp_path / "pg_site"
+    shutil.copytree(gpkg, pg, ignore=shutil.ignore_patterns("diphorm.gpkg*"))
+    with open(pg / "site.toml", "a") as f:
+        f.write(f'[store]\nurl = "{postgis_server.url}"\nschema = "{PG_SCHEMA}"\n')
+    yield gpkg, pg
+    postgis_server.drop_schema(PG_SCHEMA)
+
+
+def _history_tool(canvas, layer):
+    from diphorm.diphorm_qgis.history import HistoryDock, HistoryMapTool
+
+    QgsProject.instance().addMapLayer(layer)
+    canvas.setDestinationCrs(QgsCoordinateReferenceSystem(S.CRS))
+    canvas.setLayers([layer])
+    canvas.setExtent(QgsRectangle(S.X0 - 10, S.Y0 - 10, S.X0 + 14, S.Y0 + 14))
+    canvas.setCurrentLayer(layer)
+    return HistoryMapTool(canvas, HistoryDock())
+
+
+def _same_history(a, b) -> None:
+    """Every curve of two histories equal (exact: the same float64 values both ways)."""
+    assert (a.label, a.camera, a.time_utc, a.status) == (b.label, b.camera, b.time_utc, b.status)
+    assert (a.x, a.y, a.z) == (b.x, b.y, b.z)
+    for key in ("node_ids", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm", "interpolated",
+                "restart", "n_nodes"):
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
+    assert (a.target is None) == (b.target is None)
+    if a.target is not None:
+        assert (a.target.target_id, a.target.time_utc) == (b.target.target_id, b.target.time_utc)
+        for key in ("de_mm", "dn_mm", "dz_mm", "segment"):
+            np.testing.assert_array_equal(getattr(a.target, key), getattr(b.target, key))
+
+
+def _clicks(canvas, layer):
+    """A node click (near node 4, the RTS target beside it) and a ROI click (ROI A) with
+    ``layer`` as the project's store layer; the two histories."""
+    tool = _history_tool(canvas, layer)
+    try:
+        x, y = S.node_xy(4)
+        node = _click(tool, x + 0.2, y - 0.1)
+        assert node is not None, tool.last_message
+        rois = _roi_layer()
+        QgsProject.instance().addMapLayer(rois)
+        canvas.setCurrentLayer(rois)
+        roi = _click(tool, S.X0 + 0.5, S.Y0 + 0.5)
+        assert roi is not None, tool.last_message
+        return node, roi
+    finally:
+        tool.clear_marker()
+        canvas.setLayers([])
+        canvas.setCurrentLayer(None)
+        QgsProject.instance().removeAllMapLayers()
+        QCoreApplication.processEvents()
+        canvas.waitWhileRendering()
+        _dispose(tool, tool.dock)
+
+
+def test_a_postgis_node_layer_gives_the_geopackage_layers_history(pg_sites, qgis_canvas):
+    from diphorm.core.site import load_site
+    from diphorm.diphorm_qgis.history import PostgisSiteStore, store_of_layer
+    from diphorm.diphorm_qgis.store_layers import SITE_PROPERTY, store_nodes_layer
+
+    gpkg, pg = pg_sites
+    pg_layer = store_nodes_layer(load_site(pg, check_files=False))
+    assert pg_layer.isValid() and pg_layer.providerType() == "postgres"
+    assert pg_layer.customProperty(SITE_PROPERTY) == str(pg.resolve())
+    assert "password" not in pg_layer.source().lower()
+    assert store_of_layer(pg_layer) == PostgisSiteStore(pg.resolve())
+    gpkg_layer = store_nodes_layer(load_site(gpkg, check_files=False))
+    assert gpkg_layer.isValid() and store_of_layer(gpkg_layer) == gpkg / "diphorm.gpkg"
+
+    pg_node, pg_roi = _clicks(qgis_canvas, pg_layer)
+    gpkg_node, gpkg_roi = _clicks(qgis_canvas, gpkg_layer)
+    # the PostGIS click is the GeoPackage click, and both are the site's truth
+    _same_history(pg_node, gpkg_node)
+    _same_history(pg_roi, gpkg_roi)
+    assert pg_node.label == "cam1 node 4" and pg_node.time_utc == S.TIMES
+    for i in range(len(S.TIMES)):
+        if i != S.MASKED_DAY_OF_NODE4:
+            assert (pg_node.de_mm[i], pg_node.dn_mm[i], pg_node.dz_mm[i],
+                    pg_node.sigma_mm[i]) == pytest.approx(S.node_value(4, i), abs=1e-9)
+    assert np.isnan(pg_node.de_mm[S.MASKED_DAY_OF_NODE4])
+    assert pg_node.interpolated.tolist() == [i == S.INTERPOLATED_DAY for i in range(5)]
+    assert pg_node.restart.tolist() == [i == S.RESTART_DAY for i in range(5)]
+    assert pg_node.target is not None and pg_node.target.target_id == "T1"
+    assert pg_roi.label == "A: mean of 4 nodes (cam1)"
+
+
+def test_a_postgis_layer_without_its_site_says_what_to_select(pg_sites, qgis_canvas):
+    """A PostGIS nodes table added by hand (no site folder on the layer), or one whose site no
+    longer names a PostGIS store, is not a store the tool can read: it says so."""
+    from diphorm.core.site import load_site
+    from diphorm.diphorm_qgis.history import store_of_layer
+    from diphorm.diphorm_qgis.store_layers import SITE_PROPERTY, store_nodes_layer
+
+    gpkg, pg = pg_sites
+    layer = store_nodes_layer(load_site(pg, check_files=False))
+    layer.removeCustomProperty(SITE_PROPERTY)
+    assert layer.isValid() and store_of_layer(layer) is None
+    tool = _history_tool(qgis_canvas, layer)
+    try:
+        assert tool.point_clicked(QgsPointXY(*S.node_xy(4))) is None
+        assert "'node grid (store)' layer of the site project" in tool.last_message[0]
+        layer.setCustomProperty(SITE_PROPERTY, str(gpkg))  # a GeoPackage site: no [store]
+        assert store_of_layer(layer) is None
+        layer.setCustomProperty(SITE_PROPERTY, str(pg / "missing"))
+        assert store_of_layer(layer) is None
+    finally:
+        qgis_canvas.setLayers([])
+        qgis_canvas.setCurrentLayer(None)
+        QgsProject.instance().removeAllMapLayers()
+        _dispose(tool, tool.dock)
+
+
+def test_a_missing_postgis_store_is_reported_not_raised(pg_sites, qgis_canvas):
+    """The site's ``[store] schema`` changed to one that does not exist after the layer was
+    made: the click names the missing store."""
+    from diphorm.core.site import load_site
+    from diphorm.diphorm_qgis.store_layers import store_nodes_layer
+
+    _, pg = pg_sites
+    layer = store_nodes_layer(load_site(pg, check_files=False))
+    tool = _history_tool(qgis_canvas, layer)
+    try:
+        toml = pg / "site.toml"
+        toml.write_text(toml.read_text().replace(f'"{PG_SCHEMA}"', '"no_such_schema"'))
+        assert tool.point_clicked(QgsPointXY(*S.node_xy(4))) is None
+        assert "no DIPHORM store at postgresql:///?service=diphorm_test (schema " \
+               "no_such_schema)" in tool.last_message[0]
+    finally:
+        qgis_canvas.setLayers([])
+        qgis_canvas.setCurrentLayer(None)
+        QgsProject.instance().removeAllMapLayers()
+        _dispose(tool, tool.dock)

@@ -147,6 +147,13 @@ def test_the_site_project_reads_the_store_from_postgis(qgis_app, pg_site):
     grid, series = names["node grid (store)"], names["node series (temporal)"]
     assert grid.providerType() == series.providerType() == "postgres"
     assert grid.isValid() and series.isValid() and series.temporalProperties().isActive()
+    # the saved layers still name their site: the history tool reads its PostGIS store
+    from diphorm.diphorm_qgis.history import PostgisSiteStore, store_of_layer
+    from diphorm.diphorm_qgis.store_layers import SITE_PROPERTY
+
+    assert grid.customProperty(SITE_PROPERTY) == series.customProperty(SITE_PROPERTY) \
+        == "site"                                       # relative to the project's folder
+    assert store_of_layer(grid) == store_of_layer(series) == PostgisSiteStore(pg_site.resolve())
     _assert_nodes3d_style(series)
     del names, grid, series
     project.clear()
