@@ -442,3 +442,26 @@ def test_a_missing_postgis_store_is_reported_not_raised(pg_sites, qgis_canvas):
         qgis_canvas.setCurrentLayer(None)
         QgsProject.instance().removeAllMapLayers()
         _dispose(tool, tool.dock)
+
+
+def test_the_postgis_index_is_read_again_after_a_run(pg_sites):
+    """A PostGIS store has no file time: the tool reads its node index again when the store's
+    runs change (a run ended since the last click), not on every click."""
+    from diphorm.diphorm_qgis.history import PostgisSiteStore, _StoreData, hist_store
+
+    _, pg = pg_sites
+    ref = PostgisSiteStore(pg.resolve())
+    data = _StoreData(ref)
+    with hist_store(ref) as store:
+        data.refresh(store)
+        first = data.index
+        assert first.node_id.tolist() == list(range(9))
+        assert data.targets is not None and data.target_note == ""  # T1, T2 of the site
+        data.refresh(store)
+        assert data.index is first                                  # nothing changed
+        with store.transaction() as conn:
+            conn.execute("INSERT INTO runs (started_utc, ended_utc, version, outcome) VALUES "
+                         "(?, ?, ?, ?)", ("2024-01-06T00:00:00Z", "2024-01-06T00:05:00Z",
+                                          "test", "ok"))
+        data.refresh(store)
+        assert data.index is not first and data.index.node_id.tolist() == list(range(9))
