@@ -63,7 +63,18 @@ class SiteModel:
         return R_world, C_world
 
 
-@lru_cache(maxsize=2)
 def site_model(params) -> SiteModel:
-    """The (cached) model of ``params`` (SiteParams is frozen and hashable)."""
+    """The (cached) model of ``params``.
+
+    ``SiteParams.extra`` (the generator's optional settings) takes no part in the params'
+    equality and hash, so the cache key carries it too: two sites that differ only there (one
+    without its collapse, say) must not share a model — they did, and a site generated after
+    the other in the same process came out different from a fresh generation.
+    """
+    extra = tuple(sorted((k, repr(v)) for k, v in params.extra.items()))
+    return _site_model(params, extra)
+
+
+@lru_cache(maxsize=2)
+def _site_model(params, extra) -> SiteModel:
     return SiteModel(params)

@@ -73,9 +73,57 @@ def canonical_record(store, site_root) -> dict:
                     d[k] = v.replace(site_root, "<site>")
             if name == "diphorm_meta" and d.get("key", "").startswith("run"):
                 continue
-            rows.append(tuple(sorted((k, repr(v)) for k, v in d.items())))
-        out[name] = sorted(rows)
+            rows.append(tuple(sorted(d.items())))
+        out[name] = sort_rows(rows)
     return out
+
+
+# ---- comparing two records ----------------------------------------------------------------
+#: Two runs of the same record may differ in the last bits of a float: numpy's SIMD reductions
+#: and BLAS sum in an order that depends on the arrays' memory alignment, which differs between
+#: processes (a run killed and resumed, a worker of another executor). 1e-9 relative (and 1e-12
+#: absolute, for values near 0) is a million times the 1e-16 seen, and far below anything the
+#: record means (a micrometre is 1e-3 mm).
+REL_TOL, ABS_TOL = 1e-9, 1e-12
+
+
+def _sort_key(row):
+    """A row's sort key that a last-bit difference of a float does not change."""
+    def k(v):
+        if isinstance(v, float):
+            return ("f", "nan" if v != v else f"{v:.6e}")
+        if isinstance(v, tuple):
+            return ("t", tuple(k(x) for x in v))
+        return ("v", repr(v))
+    return tuple((name, k(v)) for name, v in row)
+
+
+def sort_rows(rows) -> list:
+    return sorted(rows, key=_sort_key)
+
+
+def _same_value(a, b) -> bool:
+    import math
+
+    if isinstance(a, float) and isinstance(b, float):
+        return (a != a and b != b) or math.isclose(a, b, rel_tol=REL_TOL, abs_tol=ABS_TOL)
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same_value(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+def assert_same_record(got: dict, want: dict, context: str = "") -> None:
+    """Every table of ``want`` in ``got`` with the same rows and values (floats within
+    :data:`REL_TOL`): the first difference is named."""
+    assert got.keys() == want.keys(), f"tables differ{context}"
+    for table, rows in want.items():
+        other = got[table]
+        assert len(other) == len(rows), (
+            f"table {table} differs{context}: {len(other)} rows, expected {len(rows)}")
+        for g, w in zip(other, rows):
+            assert [k for k, _ in g] == [k for k, _ in w] and all(
+                _same_value(x, y) for (_, x), (_, y) in zip(g, w)), (
+                f"table {table} differs{context}: {g} != {w}")
 # ---- a unit that kills its worker (tests of the executors only) -----------------------------
 #: The file in a site folder that arms :func:`dying_unit`: one line "REF LATER MODE", MODE
 #: ``once`` (the first attempt dies) or ``always``; each death appends a line to ``died``.

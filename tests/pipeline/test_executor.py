@@ -18,7 +18,7 @@ from diphorm.core.cli import main
 from diphorm.core.errors import ConfigError
 
 from . import helpers
-from .helpers import arm_dying_unit, copy_site, deaths
+from .helpers import arm_dying_unit, assert_same_record, copy_site, deaths
 from .test_run_site import canonical_store
 
 #: distributed 2022.12 (Debian 12) with tornado 6.2: dask's own, not ours
@@ -47,10 +47,7 @@ def _fresh(week_site, dst, cache_from=None):
 
 
 def _assert_same_store(site, want: dict):
-    got = canonical_store(site / "diphorm.gpkg")
-    assert got.keys() == want.keys()
-    for table in want:
-        assert got[table] == want[table], f"table {table} differs from the local run's"
+    assert_same_record(canonical_store(site / "diphorm.gpkg"), want, " from the local run's")
 
 
 def _pair_rows(site, ref, later) -> list:

@@ -17,7 +17,7 @@ import pytest
 from diphorm.core.cli import main
 from diphorm.core.store import Store
 
-from .helpers import canonical_record, copy_site
+from .helpers import assert_same_record, canonical_record, copy_site
 
 PASSWORD = "Pw-never-shown-42"
 
@@ -58,9 +58,7 @@ def _pg_record(postgis_server, schema, site_root):
 
 
 def _assert_same(got, want):
-    assert got.keys() == want.keys()
-    for table in want:
-        assert got[table] == want[table], f"table {table} differs"
+    assert_same_record(got, want)
 
 
 def test_a_run_into_postgis_is_the_geopackage_run(postgis_server, week_site, reference,

@@ -16,7 +16,7 @@ import pytest
 
 from diphorm.core.cli import main
 
-from .helpers import copy_site
+from .helpers import assert_same_record, copy_site, sort_rows
 
 #: Columns that record when or how fast, not what: left out of the store comparisons.
 VOLATILE = {"computed_utc", "seconds", "ingested_utc", "rated_utc", "applied_utc",
@@ -53,8 +53,8 @@ def canonical_store(path) -> dict:
                     d[k] = v.replace(site_root, "<site>")
             if name == "diphorm_meta" and d.get("key", "").startswith("run"):
                 continue
-            rows.append(tuple(sorted((k, repr(v)) for k, v in d.items())))
-        out[name] = sorted(rows)
+            rows.append(tuple(sorted(d.items())))
+        out[name] = sort_rows(rows)
     con.close()
     return out
 
@@ -86,7 +86,7 @@ def test_a_run_then_a_second_run_that_does_nothing(site_copy, capsys):
     _run_cli(site_copy)
     s2 = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert s2["pairs"] == 0
-    assert canonical_store(site_copy / "diphorm.gpkg") == first
+    assert_same_record(canonical_store(site_copy / "diphorm.gpkg"), first)
     assert (site_copy / "logs" / "run.log").is_file()
 
 
@@ -130,9 +130,7 @@ def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
     assert kills >= 2, "the run finished before it could be killed: make the site larger"
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
     got = canonical_store(site_copy / "diphorm.gpkg")
-    assert got.keys() == want.keys()
-    for table in want:
-        assert got[table] == want[table], f"table {table} differs after the killed runs"
+    assert_same_record(got, want, " after the killed runs")
     # no half-written file is left behind
     assert not list(site_copy.rglob("*.tmp*"))
 

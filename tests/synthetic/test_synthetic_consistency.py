@@ -388,3 +388,21 @@ def test_deterministic(small_site, tmp_path):
     ra = gpd.read_file(small_site / "rois.gpkg", layer="rois")
     rb = gpd.read_file(tmp_path / "again" / "rois.gpkg", layer="rois")
     assert all(a.equals(b) for a, b in zip(ra.geometry, rb.geometry))
+
+
+def test_the_model_cache_tells_apart_sites_that_differ_only_in_extra():
+    """``SiteParams.extra`` is left out of the params' equality: the model cache must not give
+    the model of a site with ``no_collapse`` to the same site with its collapse."""
+    import dataclasses
+
+    from diphorm.core.synthetic import site_params
+    from diphorm.core.synthetic._model import site_model
+
+    p = site_params("tiny", days=3, seed=0)
+    q = dataclasses.replace(p, extra={"no_collapse": True})
+    assert p == q                                      # what made the old cache share them
+    mq = site_model(q)
+    mp = site_model(p)
+    assert mp is not mq
+    assert mp.params.collapse_time is not None and mq.params.collapse_time is None
+    assert site_model(p) is mp                         # still a cache
