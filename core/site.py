@@ -53,6 +53,10 @@ PROJECTION_KEYS = {
 QUALITY_KEYS = {
     "min_rating": ((int,), lambda v: 1 <= v <= 5, "an integer 1–5"),
     "per_day": _POS_INT,
+    "select": ((str,), lambda v: v in ("rating", "rating_light", "time", "light"),
+               '"rating", "rating_light", "time" or "light" (the daily selection rule)'),
+    "time_of_day": ((str,), lambda v: re.fullmatch(r"([01]\d|2[0-3]):[0-5]\d", v) is not None,
+                    'a local time of day "HH:MM"'),
     "method": ((str,), lambda v: v in ("rules", "model", "onnx"), '"rules", "model" or "onnx"'),
     "work_px": ((int,), lambda v: 200 <= v <= 4000, "an integer 200–4000 (working width, px)"),
     "reference": ((str, dict), lambda v: True, "a photo name or a table camera → photo name"),

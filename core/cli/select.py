@@ -10,7 +10,8 @@ from ._sitearg import add_site_argument, site_and_store
 DESCRIPTION = """\
 Keep, per camera and local day, the best-rated photo(s) with a rating >= [quality].min_rating
 (default 2); among equal ratings the one taken at the time of day closest to the previous
-selected photo (the same light from day to day). [quality].per_day photos per day (default 1).
+selected photo (the same light from day to day); [quality].select chooses another rule
+(rating_light, time, light; docs/site_toml.md). [quality].per_day photos per day (default 1).
 A day with no usable photo is a gap with the reasons of its photos. Written to the tables
 selections and gaps of the site's store; a second run gives the same rows.
 
