@@ -224,7 +224,9 @@ class UnitExecutor:
             with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
                 self._cluster = distributed.LocalCluster(
                     n_workers=self.workers, threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=logging.ERROR)
+                    # ":0", not None: None still serves the scheduler's HTTP routes on 8787
+                    # and warns when another cluster holds that port
+                    dashboard_address=":0", silence_logs=logging.ERROR)
             self._client = distributed.Client(self._cluster, set_as_default=False)
         # pure=False: a resubmitted unit is a new task, not the failed one looked up again
         self._pool = self._client.get_executor(pure=False)

@@ -16,47 +16,17 @@ import pytest
 
 from diphorm.core.cli import main
 
-from .helpers import assert_same_record, copy_site, sort_rows
-
-#: Columns that record when or how fast, not what: left out of the store comparisons.
-VOLATILE = {"computed_utc", "seconds", "ingested_utc", "rated_utc", "applied_utc",
-            "started_utc", "ended_utc", "last_change", "selected_utc"}
-#: Tables of what a run did (one row per run), not of the record itself.
-RUN_TABLES = {"runs", "run_events", "diphorm_migrations"}
+from .helpers import assert_same_record, canonical_record, copy_site
 
 
 def canonical_store(path) -> dict:
-    """Every table of the store as sorted rows without row ids, foreign ids resolved to
-    natural keys, volatile columns left out — two stores with the same record compare equal."""
-    site_root = str(path.parent)
-    con = sqlite3.connect(path)
-    con.row_factory = sqlite3.Row
-    pair_key = {r["id"]: (r["camera"], r["ref_image"], r["later_image"], r["settings"])
-                for r in con.execute("SELECT * FROM pairs")}
-    image_key = {}
-    if con.execute("SELECT 1 FROM sqlite_master WHERE name = 'images'").fetchone():
-        image_key = {r["id"]: (r["camera"], r["name"]) for r in con.execute("SELECT * FROM images")}
-    out = {}
-    for (name,) in con.execute("SELECT name FROM sqlite_master WHERE type = 'table' AND name "
-                               "NOT LIKE 'sqlite_%' AND name NOT LIKE 'rtree_%'"):
-        if name in RUN_TABLES or name.startswith("gpkg"):
-            continue
-        rows = []
-        for r in con.execute(f"SELECT * FROM {name}"):
-            d = {k: r[k] for k in r.keys() if k not in VOLATILE and k not in ("id", "fid")}
-            if "pair_id" in d:
-                d["pair_id"] = pair_key.get(d["pair_id"], d["pair_id"])
-            if "image_id" in d:
-                d["image_id"] = image_key.get(d["image_id"], d["image_id"])
-            for k, v in d.items():      # the site folder's own path (two copies are compared)
-                if isinstance(v, str) and site_root in v:
-                    d[k] = v.replace(site_root, "<site>")
-            if name == "diphorm_meta" and d.get("key", "").startswith("run"):
-                continue
-            rows.append(tuple(sorted(d.items())))
-        out[name] = sort_rows(rows)
-    con.close()
-    return out
+    """Every table of the GeoPackage store at ``path`` as :func:`helpers.canonical_record`
+    gives it (sorted rows, no row ids, natural keys, volatile columns out, the site folder's
+    path replaced): two stores with the same record compare equal."""
+    from diphorm.core.store import Store
+
+    with Store.open(path, create=False) as store:
+        return canonical_record(store, path.parent)
 
 
 def _run_cli(site_dir, *extra):

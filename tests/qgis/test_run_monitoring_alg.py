@@ -63,7 +63,7 @@ def test_run_monitoring_on_a_dask_scheduler_reports_the_clusters_progress(run_al
             infos.append(text)
 
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+                           dashboard_address=":0")
     try:
         res = run_alg("diphorm:runmonitoring", {"SITE": str(site / "site.toml"), "PAIRING": 1,
                                                 "SCHEDULER": cluster.scheduler_address},
