@@ -63,8 +63,10 @@ def main(argv=None) -> int:
     summary, times["run"] = run("run", site_dir, *extra)
     print(f"  {summary['days']} days, {summary['pairs']} pairs computed, "
           f"{len(summary['gaps'])} gap(s)")
-    for g in summary["gaps"][:10]:
+    for g in summary["gaps"][:20]:
         print(f"    gap {g['camera']} {g['day']}: {g['reason']}")
+    if len(summary["gaps"]) > 20:
+        print(f"    … and {len(summary['gaps']) - 20} more (the store's run_events)")
     for w in summary["warnings"] + summary.get("failed", []):
         print(f"    {w}")
     evaluation, times["evaluate"] = run("evaluate", site_dir, show_progress=False)
