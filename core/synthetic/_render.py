@@ -279,12 +279,22 @@ class Scene:
         return self._refs[key]
 
     def shadow_map(self, epoch: int, s_local: np.ndarray) -> tuple:
-        """Cast-shadow fraction (0 lit … 1 shadowed) on a 2.5 m grid, for sun direction s."""
+        """Cast-shadow fraction (0 lit … 1 shadowed) on a 2.5 m grid, for sun direction s
+        (local frame, unit vector).
+
+        Maps are cached per 1.5° of azimuth and 1° of elevation, and each is computed for the
+        centre of its bin, not for the sun of the first photo that asked: otherwise a photo's
+        shadows depended on which photos its process had rendered before (with several
+        workers the generated site changed from one generation to the next).
+        """
         el = math.degrees(math.asin(max(min(s_local[2], 1.0), -1.0)))
         az = math.degrees(math.atan2(s_local[0], s_local[1]))
         key = (epoch, round(az / 1.5), round(el / 1.0))
         if key in self._shadow_cache:
             return self._shadow_cache[key]
+        az_c, el_c = math.radians(key[1] * 1.5), math.radians(key[2] * 1.0)
+        s_local = np.array([math.sin(az_c) * math.cos(el_c), math.cos(az_c) * math.cos(el_c),
+                            math.sin(el_c)])
         T = self.terrain
         x0, y0, step, xs, ys = self.shadow_grid(epoch)
         GX, GY = np.meshgrid(xs, ys)

@@ -406,3 +406,27 @@ def test_the_model_cache_tells_apart_sites_that_differ_only_in_extra():
     assert mp is not mq
     assert mp.params.collapse_time is not None and mq.params.collapse_time is None
     assert site_model(p) is mp                         # still a cache
+
+
+def test_a_shadow_map_does_not_depend_on_which_sun_asked_first():
+    """Two suns of one cache bin (1.5° of azimuth, 1° of elevation), asked in either order by
+    two fresh scenes: the same map — a photo's shadows must not depend on what its worker
+    rendered before (with several workers the generated site changed between generations)."""
+    import math
+
+    from diphorm.core.synthetic import site_params
+    from diphorm.core.synthetic._model import SiteModel
+
+    def sun(az_deg, el_deg):
+        a, e = math.radians(az_deg), math.radians(el_deg)
+        return np.array([math.sin(a) * math.cos(e), math.cos(a) * math.cos(e), math.sin(e)])
+
+    p = site_params("tiny", days=3, seed=0)
+    s1, s2 = sun(250.2, 6.6), sun(250.7, 7.4)        # one bin: 250.2/1.5 ≈ 250.7/1.5 ≈ 167
+    first = SiteModel(p).scene
+    m1 = first.shadow_map(0, s1)[0]
+    assert first.shadow_map(0, s2)[0] is m1           # still a cache
+    second = SiteModel(p).scene
+    m2 = second.shadow_map(0, s2)[0]
+    np.testing.assert_array_equal(m1, m2)
+    assert 0 < m1.mean() < 1                          # a low sun: some of the slope in shadow
