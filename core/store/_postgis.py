@@ -4,7 +4,8 @@ The store's SQL is written once, in the SQLite dialect the GeoPackage speaks; a
 :class:`PgConnection` runs it on PostgreSQL after :func:`translate` has rewritten the few
 constructs that differ (DESIGN §8):
 
-* placeholders ``?`` → ``%s`` (a literal ``%`` → ``%%``);
+* placeholders ``?`` → ``%s`` (a literal ``%`` → ``%%``; so no ``?`` may stand inside a string
+  literal of the store's SQL — none does);
 * ``INSERT OR IGNORE INTO …`` → ``INSERT INTO … ON CONFLICT DO NOTHING``;
 * a NaN parameter → NULL (what SQLite stores for it);
 * in ``CREATE TABLE``: ``INTEGER PRIMARY KEY`` → an identity column (SQLite's rowid alias),
