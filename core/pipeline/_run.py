@@ -92,17 +92,21 @@ def _file_hash(path) -> str | None:
     return file_hash(path) if path is not None and Path(path).is_file() else None
 
 
-#: Default low-pass (px) of the vegetation pixels before correlation (``run.vegetation_sigma_px``).
+#: Default σ (px) of the vegetation's replacement before correlation (``run.vegetation_sigma_px``).
 VEGETATION_SIGMA_PX = 8.0
+#: Default way of replacing the vegetation pixels (``run.vegetation``: ``fill`` | ``lowpass``).
+VEGETATION = "fill"
 
 
 def run_settings(site) -> dict:
-    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``, ``weighting``."""
+    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``, ``weighting``,
+    ``vegetation_sigma_px``, ``vegetation``."""
     r = getattr(site, "run", None) or {}
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
             "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers"),
             "weighting": r.get("weighting", "node"),
-            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX))}
+            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX)),
+            "vegetation": r.get("vegetation", VEGETATION)}
 
 
 def _dic_params(site, workers_per_unit):
@@ -118,9 +122,13 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
     """Hash of what decides a pair's numbers: camera, masks, surface, DIC, stabilisation."""
     dic = {k: v for k, v in dic.items() if k != "workers"}
     extra = {}
-    if run_settings(site)["vegetation_sigma_px"] > 0:
-        # only when on, so that the pairs of a store made before the setting existed stay valid
-        extra["vegetation_sigma_px"] = run_settings(site)["vegetation_sigma_px"]
+    rs = run_settings(site)
+    if rs["vegetation_sigma_px"] > 0:
+        # only when on (and the way only when not the former low-pass), so that the pairs of a
+        # store made before the settings existed stay valid
+        extra["vegetation_sigma_px"] = rs["vegetation_sigma_px"]
+        if rs["vegetation"] != "lowpass":
+            extra["vegetation"] = rs["vegetation"]
     return _hash({
         "camera": {k: camera.to_dict()[k] for k in ("K", "dist", "R", "t", "width", "height")},
         "masks": {k: _file_hash(p) for k, p in sorted(cam.masks.items())},
@@ -383,7 +391,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             else str(masks[ep]["vegetation"]),
             mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
-            vegetation_sigma_px=rs["vegetation_sigma_px"],
+            vegetation_sigma_px=rs["vegetation_sigma_px"], vegetation=rs["vegetation"],
             stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:

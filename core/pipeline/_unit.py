@@ -42,7 +42,8 @@ class PairTask:
     stabilise: dict = field(default_factory=dict)   # the site's [stabilise] table
     cache_dir: str | None = None
     vegetation_mask: str | None = None   # same space as the other masks
-    vegetation_sigma_px: float = 0.0     # > 0: vegetation pixels low-passed before correlation
+    vegetation_sigma_px: float = 0.0     # > 0: vegetation pixels replaced before correlation
+    vegetation: str = "fill"             # how: "fill" (from the ground around) | "lowpass"
 
 
 @dataclass
@@ -109,9 +110,10 @@ def _cached_mask(key, space, camera_key, cache_dir):
 
 @lru_cache(maxsize=3)
 def _cached_photo(key, camera_key, cache_dir, vegetation=None):
-    """A photo decoded to grey and undistorted (cubic), its vegetation low-passed when
-    ``vegetation = (mask key, mask space, σ px)``; once per worker: the pairs of a day share
-    their photos (a network pairs the new photo with the k previous ones)."""
+    """A photo decoded to grey and undistorted (cubic), its vegetation replaced when
+    ``vegetation = (mask key, mask space, σ px, how)`` (:func:`replace_vegetation`); once per
+    worker: the pairs of a day share their photos (a network pairs the new photo with the k
+    previous ones)."""
     from ..camera import Camera, undistort_image
     from ..io.images import read_image
 
@@ -119,8 +121,9 @@ def _cached_photo(key, camera_key, cache_dir, vegetation=None):
     img = undistort_image(read_image(key[0], grey=True), Camera.load(camera_key[0]),
                           cache_dir=cache_dir, interpolation="cubic")
     if vegetation is not None:
-        veg_key, space, sigma = vegetation
-        img = soften_vegetation(img, _cached_mask(veg_key, space, camera_key, cache_dir), sigma)
+        veg_key, space, sigma, how = vegetation
+        img = replace_vegetation(img, _cached_mask(veg_key, space, camera_key, cache_dir),
+                                 sigma, how)
     img.flags.writeable = False
     return img
 
@@ -130,6 +133,83 @@ def clear_caches() -> None:
     this after a camera's pairs, so that QGIS does not hold them)."""
     for f in (_cached_photo, _cached_mask, _depth_map):
         f.cache_clear()
+
+
+#: How the vegetation pixels are replaced before correlation (``run.vegetation``).
+VEGETATION_MODES = ("fill", "lowpass")
+
+
+def replace_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float,
+                       how: str = "fill") -> np.ndarray:
+    """The photo with its vegetation pixels replaced: :func:`fill_vegetation` (``"fill"``) or
+    :func:`soften_vegetation` (``"lowpass"``); σ in px."""
+    if how == "fill":
+        return fill_vegetation(image, vegetation, sigma_px)
+    if how == "lowpass":
+        return soften_vegetation(image, vegetation, sigma_px)
+    raise ValueError(f"vegetation must be one of {', '.join(VEGETATION_MODES)}, got {how!r}")
+
+
+def fill_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float) -> np.ndarray:
+    """The photo with its vegetation pixels filled from the ground around them.
+
+    Normalised convolution: ``blur(img·g) / blur(g)`` with ``g`` the pixels that are not
+    vegetation and a Gaussian of σ px — each vegetation pixel becomes the Gaussian-weighted mean
+    of the ground nearest to it. Unlike a low-pass of the vegetation itself
+    (:func:`soften_vegetation`), the filled pixels keep neither the vegetation's texture nor its
+    own brightness, which differs from the ground's and changes from photo to photo: the
+    vegetation's outline, fixed in the image, no longer makes an edge that holds a patch
+    reaching into it to zero displacement. The fill moves with the ground it comes from. A pixel
+    deeper than ~3σ in the vegetation (which no patch of a node outside it sees) is filled from
+    the same sums at half that resolution (2σ), a quarter (4σ)…; a photo without any ground is
+    returned as it is. Pixels outside the mask are untouched.
+    """
+    import cv2
+
+    img = np.asarray(image, dtype=np.float32)
+    veg = np.asarray(vegetation, dtype=bool)
+    if veg.shape != img.shape:
+        raise ValueError(f"the vegetation mask is {veg.shape[1]}×{veg.shape[0]} px, the photo "
+                         f"{img.shape[1]}×{img.shape[0]} px")
+    if not veg.any() or veg.all():
+        return img.copy()
+    h, w = img.shape
+    ground = (~veg).astype(np.float32)
+    num, den = img * ground, ground
+    # the fill is smooth at σ: the sums are blurred at the coarsest power-of-two scale that
+    # leaves σ ≥ 4 px (σ 8 px: half the resolution) and brought back bilinearly — on a photo
+    # of the bundled site the fill moves by 0.1 grey level (median; p99 0.8, max 2.1 of 235)
+    # and costs ~40 % less at 18 MP (a quarter of the resolution: p99 2.9, max 9.6)
+    sigma = float(sigma_px)
+    while sigma >= 8.0 and min(num.shape) >= 8:
+        num, den = _halve(num), _halve(den)
+        sigma /= 2.0
+    out = img.copy()
+    todo = veg
+    blur = dict(ksize=(0, 0), sigmaX=sigma, borderType=cv2.BORDER_REFLECT)
+    while True:
+        n, d = cv2.GaussianBlur(num, **blur), cv2.GaussianBlur(den, **blur)
+        if n.shape != img.shape:
+            n = cv2.resize(n, (w, h), interpolation=cv2.INTER_LINEAR)
+            d = cv2.resize(d, (w, h), interpolation=cv2.INTER_LINEAR)
+        # 1e-3: the ground's weight at ~3σ from it; below, the float32 rounding of n would show
+        reach = todo & (d > 1e-3)
+        out[reach] = n[reach] / d[reach]
+        todo = todo & ~reach
+        if not todo.any():
+            return out
+        if min(num.shape) < 4:
+            out[todo] = float(img[~veg].mean())     # not reached in practice: a last resort
+            return out
+        num, den = _halve(num), _halve(den)
+
+
+def _halve(a: np.ndarray) -> np.ndarray:
+    """Half the resolution, each pixel the mean of its 2 × 2 (area)."""
+    import cv2
+
+    return cv2.resize(a, ((a.shape[1] + 1) // 2, (a.shape[0] + 1) // 2),
+                      interpolation=cv2.INTER_AREA)
 
 
 def soften_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float) -> np.ndarray:
@@ -181,7 +261,8 @@ def run_pair(task: PairTask) -> PairOutcome:
 
         veg = None
         if task.vegetation_mask is not None and task.vegetation_sigma_px > 0:
-            veg = (_file_key(task.vegetation_mask), task.mask_space, task.vegetation_sigma_px)
+            veg = (_file_key(task.vegetation_mask), task.mask_space, task.vegetation_sigma_px,
+                   task.vegetation)
         ref = _cached_photo(_file_key(task.ref_path), cam_key, cache, veg)
         later = _cached_photo(_file_key(task.later_path), cam_key, cache, veg)
         params = DicParams(**task.dic)

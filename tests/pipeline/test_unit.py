@@ -1,4 +1,5 @@
-"""The unit of work's own steps: the vegetation low-pass and the per-worker caches."""
+"""The unit of work's own steps: the vegetation's replacement (fill, low-pass) and the
+per-worker caches."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import pytest
 from diphorm.core.dic import DicParams, match_grid
 from diphorm.core.dic._synthetic import fourier_shift, fractal_texture
 from diphorm.core.pipeline import _unit
-from diphorm.core.pipeline._unit import soften_vegetation
+from diphorm.core.pipeline._unit import fill_vegetation, replace_vegetation, soften_vegetation
 
 
 def _vegetated_pair():
@@ -46,6 +47,74 @@ def test_softened_vegetation_no_longer_misleads_the_patches_that_reach_into_it()
     assert p90[8.0] < 0.25 * p90[0.0]
     soft = soften_vegetation(ref, veg, 8.0)
     assert np.array_equal(soft[~veg], ref[~veg]) and not np.array_equal(soft[veg], ref[veg])
+
+
+def _half_vegetated_pair(seed):
+    """Ground shifted by exactly (0.4, −0.3) px; the right half (columns ≥ 121) is vegetation,
+    darker than the ground by 2σ of its texture in the first photo and 1σ in the second, with a
+    new texture (the renderer's two vegetation states and its changing brightness)."""
+    g = fractal_texture((400, 240), seed=seed)
+    later = fourier_shift(g, 0.4, -0.3)
+    veg = np.zeros(g.shape, bool)
+    veg[:, 121:] = True
+    t1, t2 = fractal_texture(g.shape, seed=seed + 10), fractal_texture(g.shape, seed=seed + 20)
+    m, s = g.mean(), g.std()
+    ref = np.where(veg, m - 2 * s + 0.5 * (t1 - t1.mean()), g).astype(np.float32)
+    later = np.where(veg, m - s + 0.5 * (t2 - t2.mean()), later).astype(np.float32)
+    return ref, later, veg
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_filled_vegetation_beats_the_low_pass_where_a_patch_is_half_vegetation(seed):
+    """19 nodes on column 120, each 40 px patch half ground, half vegetation. RMS error of the
+    displacement (px), seeds 1 / 2 / 3: as they are 0.133 / 0.119 / 0.121, low-passed (σ 8 px)
+    0.074 / 0.066 / 0.055, filled from the ground (σ 8 px) 0.026 / 0.029 / 0.025 — the
+    low-pass keeps the vegetation's own, changing brightness and so its outline, fixed in the
+    image. The test asks the fill for ≤ 0.04 px and half the low-pass's error."""
+    ref, later, veg = _half_vegetated_pair(seed)
+    p = DicParams(patch=40, spacing=20, search=4, percentile=100.0, ncc_min=0.0)
+    nodes = np.zeros(veg.shape, bool)
+    nodes[:, 120] = True
+    rms = {}
+    for how in ("lowpass", "fill"):
+        r = match_grid(replace_vegetation(ref, veg, 8.0, how),
+                       replace_vegetation(later, veg, 8.0, how), p, mask=nodes)
+        ok = r.status == "ok"
+        assert ok.sum() == 19
+        rms[how] = float(np.sqrt(np.mean((r.u[ok] - 0.4) ** 2 + (r.v[ok] + 0.3) ** 2)))
+    assert rms["fill"] <= 0.04 and rms["fill"] < 0.5 * rms["lowpass"], rms
+
+
+def test_the_fill_is_the_nearby_grounds_mean_and_reaches_deep_vegetation():
+    """Constant ground: every vegetation pixel becomes that constant (to float32 rounding),
+    also 150 px deep in the vegetation (beyond the σ 4 px kernel: filled at coarser levels);
+    pixels outside the mask are untouched, and a filled pixel lies within the range of the
+    ground around it (a weighted mean)."""
+    img = np.full((200, 300), 50.0, np.float32)
+    veg = np.zeros(img.shape, bool)
+    veg[:, :] = True
+    veg[:, :5] = False                      # ground: a 5 px strip on the left
+    img[veg] = 250.0                        # bright vegetation
+    out = fill_vegetation(img, veg, 4.0)
+    assert np.allclose(out[veg], 50.0, atol=1e-3)
+    assert np.array_equal(out[~veg], img[~veg])
+    ramp = np.tile(np.linspace(0.0, 100.0, 300, dtype=np.float32), (200, 1))
+    veg2 = np.zeros(img.shape, bool)
+    veg2[50:150, 100:200] = True
+    out2 = fill_vegetation(np.where(veg2, 255.0, ramp).astype(np.float32), veg2, 8.0)
+    lo, hi = ramp[:, 100 - 24:200 + 24].min(), ramp[:, 100 - 24:200 + 24].max()
+    assert (out2[veg2] >= lo - 1e-3).all() and (out2[veg2] <= hi + 1e-3).all()
+    # no vegetation, or nothing but vegetation: nothing to fill from, the photo as it is
+    for m in (np.zeros(img.shape, bool), np.ones(img.shape, bool)):
+        assert np.array_equal(fill_vegetation(img, m, 4.0), img)
+
+
+def test_replacing_the_vegetation_refuses_a_mask_of_another_size_or_an_unknown_way():
+    img = np.zeros((20, 30), np.float32)
+    with pytest.raises(ValueError, match="mask is 30×10 px, the photo 30×20"):
+        fill_vegetation(img, np.zeros((10, 30), bool), 4.0)
+    with pytest.raises(ValueError, match="fill, lowpass.*'median'"):
+        replace_vegetation(img, np.zeros((20, 30), bool), 4.0, "median")
 
 
 def test_a_worker_reads_each_photo_and_mask_once_and_cannot_alter_them(tmp_path, monkeypatch):
@@ -86,3 +155,39 @@ def test_a_worker_reads_each_photo_and_mask_once_and_cannot_alter_them(tmp_path,
     assert not m3.any() and len(reads) == 2
     _unit.clear_caches()
     assert _unit._cached_photo.cache_info().currsize == 0
+
+
+def test_the_vegetation_settings_are_checked_and_decide_the_pairs(week_site, tmp_path):
+    """``run.vegetation`` is validated; the fill (the default) gives the pairs another settings
+    hash than the low-pass, so a store made with the low-pass computes its pairs again (an
+    explicit ``"lowpass"`` hashes σ alone, as before the setting existed: checked by hand
+    against the former code); σ = 0 turns the replacement off whichever the way."""
+    from diphorm.core.camera import Camera
+    from diphorm.core.errors import ConfigError
+    from diphorm.core.pipeline._run import _dic_params, _pair_settings, run_settings
+    from diphorm.core.site import load_site
+
+    from .helpers import copy_site
+
+    site_dir = copy_site(week_site, tmp_path / "site")
+    toml = site_dir / "site.toml"
+    plain = toml.read_text()
+
+    def pair_hash(run_lines):
+        toml.write_text(plain.replace("[run]", "[run]\n" + run_lines))
+        site = load_site(site_dir, check_files=False)
+        cam = site.cameras[0]
+        h = _pair_settings(site, cam, Camera.load(cam.file), _dic_params(site, 1),
+                           site.surfaces[0])
+        return h, run_settings(site)
+
+    fill, rs = pair_hash("")
+    assert rs["vegetation"] == "fill" and rs["vegetation_sigma_px"] == 8.0
+    lowpass, rs = pair_hash('vegetation = "lowpass"')
+    assert rs["vegetation"] == "lowpass" and lowpass != fill
+    assert pair_hash('vegetation = "fill"')[0] == fill
+    assert pair_hash("vegetation_sigma_px = 0")[0] == \
+        pair_hash('vegetation_sigma_px = 0\nvegetation = "lowpass"')[0]
+    toml.write_text(plain.replace("[run]", '[run]\nvegetation = "median"'))
+    with pytest.raises(ConfigError, match='run.vegetation.*"fill" or "lowpass"'):
+        load_site(site_dir, check_files=False)
