@@ -91,7 +91,9 @@ def register(subparsers, common) -> None:
             "For a site that carries a truth ([truth] in site.toml: the synthetic ones): "
             "per RTS target the RMSE and bias of DIPHORM's cumulative 3D displacement against "
             "the target's true displacement, with the local GSD; per ROI the mean velocity of "
-            "each phase (before/after the collapse) against the truth; the apparent motion of "
+            "each phase (before/after the collapse) against the truth, with the error of its "
+            "mean displacement, the 10 % tolerance and the RMS error of the ROI mean over the "
+            "phase's dates in pixels of the nodes' GSD; the apparent motion of "
             "the stable control zone at the end of the record (anchors excluded). Example: "
             "diphorm evaluate site/ --json"),
     )
@@ -208,15 +210,19 @@ def format_evaluation(r: dict) -> str:
                    f"{t['gsd_mm']:>6.0f}  {t['rmse_mm']:>8.1f}  {t['rmse_gsd']:>8.3f}  "
                    f"{t['bias_mm']:>7.1f}  {t['bias_gsd']:>8.3f}  {t['true_final_mm']:>13.1f}")
     out += ["", "ROI   zone      phase                      nodes  v mm/day  true mm/day  "
-                "error %"]
+                "error %  err px  10% px  scatter px"]
     for rid, roi in r["rois"].items():
         if not roi["phases"]:
             out.append(f"{rid:<5} {roi['zone']:<9} (no measured node)")
         for ph in roi["phases"]:
-            err = "" if ph["error_pct"] is None else f"{ph['error_pct']:>7.1f}"
+            err = "" if ph["error_pct"] is None else f"{ph['error_pct']:.1f}"
             out.append(f"{rid:<5} {roi['zone']:<9} {ph['from'][:10]} … {ph['to'][:10]}  "
                        f"{ph['nodes']:>5}  {ph['velocity_mm_d']:>8.2f}  "
-                       f"{ph['true_velocity_mm_d']:>11.2f}  {err}")
+                       f"{ph['true_velocity_mm_d']:>11.2f}  {err:>7}  {ph['error_px']:>6.4f}  "
+                       f"{ph['tolerance_px']:>6.4f}  {ph['scatter_px']:>10.4f}")
+    out += ["(px: displacement over the phase ÷ the nodes' GSD; err: the ROI mean's error, "
+            "10%: the issue's tolerance, scatter: the RMS error of the ROI mean over the "
+            "phase's dates — a tolerance below it is below what the ROI resolves)"]
     out += ["", f"stable control zone (anchors excluded): apparent motion at the end "
                 f"{r['stable_mm'] if r['stable_mm'] is not None else '–'} mm = "
                 f"{r['stable_px'] if r['stable_px'] is not None else '–'} px"]

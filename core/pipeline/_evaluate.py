@@ -17,6 +17,13 @@ For sites that carry a truth (``[truth]`` in ``site.toml``: the synthetic ones):
   mean of the products' ROI statistics) against the same quantity from the truth at the same
   nodes: error in %. (Weighting the ROI means by the series' σ made the post-collapse phase
   worse on the bundled site: the marginal σ of a date says little about one phase's precision.)
+  Each phase also says what it asks of the correlation, in pixels of its nodes' median GSD
+  (``gsd_mm``): ``true_mm`` (the true displacement of the ROI mean over the phase),
+  ``error_mm`` / ``error_px`` (the vector error of the measured one), ``tolerance_px`` (10 % of
+  ``true_mm``: issue 10's target) and ``scatter_px`` — the RMS over the phase's dates of the
+  error of the ROI mean since the phase's start, the noise of which the phase's error is one
+  draw. A tolerance well below the scatter (the slow toe, the 5 grazing nodes of the upper ROI
+  on the bundled site) is below what the ROI resolves: a result inside it is luck, not skill.
 * **Stable control zone** — the ROI whose ``zone`` is ``stable`` (ground the truth says does not
   move), without the anchor nodes used for stabilisation: the median apparent motion at the end
   of the record, ``stable_mm`` and in pixels ``stable_px`` (mm / GSD).
@@ -64,6 +71,26 @@ def _inverse_variance(sig_a, sig_b) -> np.ndarray:
     return 1.0 / var
 
 
+def _phase_scatter_mm(root, disp, good, tdt, a: int, b: int, ids, pos) -> float:
+    """RMS over the dates ``a+1 … b`` of a phase of the error of a ROI's mean displacement
+    since ``a`` (mm): the noise of the ROI mean against the truth, of which the phase's
+    velocity error is one draw (at ``b``). Nodes not good at a date leave that date's mean."""
+    from ..synthetic import true_displacement
+
+    errs = []
+    for k in range(a + 1, b + 1):
+        m = good[k, ids]
+        if not m.any():
+            continue
+        tru = true_displacement(root, pos[m], tdt[k], tdt[a]) * 1000.0
+        f = np.isfinite(tru).all(axis=1)
+        if not f.any():
+            continue
+        e = np.mean(disp[k, ids[m][f]] - disp[a, ids[m][f]], axis=0) - np.mean(tru[f], axis=0)
+        errs.append(float(np.sum(e ** 2)))
+    return float(np.sqrt(np.mean(errs))) if errs else float("nan")
+
+
 def _interp_xyz(ts, xyz, t):
     if t < ts[0] - 1800 or t > ts[-1] + 1800:
         return None
@@ -99,6 +126,7 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
     # where a node restarted (a new surface epoch changed its ground), and its new position
     restart_at = np.full(len(cont), len(times) + 1)
     xyz_new = xyz.copy()
+    gsd_new = gsd_mm.copy()
     for k in range(1, len(times)):
         newly = (status[k] != "missing") & restart & (restart_at > len(times))
         ep_k = ms.epoch_at(store, cam, times[k])
@@ -106,6 +134,7 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
             restart_at[newly] = k
             t_new = ms.node_table(store, cam, ep_k)
             xyz_new[newly] = np.column_stack([t_new["x"], t_new["y"], t_new["z"]])[newly]
+            gsd_new[newly] = t_new["gsd_m"][newly] * 1000.0
             break
     meta = {}
     if site.truth.get("metadata"):
@@ -223,14 +252,25 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
                     continue
                 ids = sel_p[keep]
                 # the measurement and the truth averaged over the same nodes, the same way
-                meas = np.linalg.norm(np.mean(disp[b, ids] - disp[a, ids], axis=0)) / days
-                v_true = np.linalg.norm(np.mean(tru[keep], axis=0)) / days
+                d_meas = np.mean(disp[b, ids] - disp[a, ids], axis=0)
+                d_true = np.mean(tru[keep], axis=0)
+                meas = np.linalg.norm(d_meas) / days
+                v_true = np.linalg.norm(d_true) / days
                 err = 100.0 * (meas - v_true) / v_true if v_true > 0.05 else None
+                g = float(np.nanmedian(np.where(restart_at[ids] <= a, gsd_new[ids],
+                                                gsd_mm[ids])))
+                scatter = _phase_scatter_mm(site.root, disp, good, tdt, a, b, ids, pos[keep])
                 rec["phases"].append({
                     "from": times[a], "to": times[b], "nodes": int(keep.sum()),
                     "velocity_mm_d": round(float(meas), 3),
                     "true_velocity_mm_d": round(float(v_true), 3),
-                    "error_pct": None if err is None else round(float(err), 1)})
+                    "error_pct": None if err is None else round(float(err), 1),
+                    "gsd_mm": round(g, 1),
+                    "true_mm": round(float(np.linalg.norm(d_true)), 2),
+                    "error_mm": round(float(np.linalg.norm(d_meas - d_true)), 2),
+                    "error_px": round(float(np.linalg.norm(d_meas - d_true)) / g, 4),
+                    "tolerance_px": round(0.1 * float(np.linalg.norm(d_true)) / g, 4),
+                    "scatter_px": round(scatter / g, 4)})
             rois[rid] = rec
     return {"camera": cam, "dates": len(times), "from": times[0], "to": times[-1],
             "weights": weights,
