@@ -94,6 +94,9 @@ def _file_hash(path) -> str | None:
 
 #: Default low-pass (px) of the vegetation pixels before correlation (``run.vegetation_sigma_px``).
 VEGETATION_SIGMA_PX = 8.0
+#: Default σ (px) of the shading removed from each photo before correlation
+#: (``run.shading_sigma_px``; 0 = off).
+SHADING_SIGMA_PX = 2.0
 
 
 def run_settings(site) -> dict:
@@ -102,7 +105,8 @@ def run_settings(site) -> dict:
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
             "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers"),
             "weighting": r.get("weighting", "node"),
-            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX))}
+            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX)),
+            "shading_sigma_px": float(r.get("shading_sigma_px", SHADING_SIGMA_PX))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -121,6 +125,8 @@ def _pair_settings(site, cam, camera, dic: dict, surface) -> str:
     if run_settings(site)["vegetation_sigma_px"] > 0:
         # only when on, so that the pairs of a store made before the setting existed stay valid
         extra["vegetation_sigma_px"] = run_settings(site)["vegetation_sigma_px"]
+    if run_settings(site)["shading_sigma_px"] > 0:
+        extra["shading_sigma_px"] = run_settings(site)["shading_sigma_px"]
     return _hash({
         "camera": {k: camera.to_dict()[k] for k in ("K", "dist", "R", "t", "width", "height")},
         "masks": {k: _file_hash(p) for k, p in sorted(cam.masks.items())},
@@ -384,6 +390,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
             vegetation_sigma_px=rs["vegetation_sigma_px"],
+            shading_sigma_px=rs["shading_sigma_px"],
             stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
     by_name = {p.image: p for p in photos}
     if tasks:

@@ -5,9 +5,11 @@ any worker process — the local pool or a cluster — and returns plain arrays 
 :class:`PairOutcome`); it writes nothing but the caches it may fill (undistortion maps). The
 client alone writes the store.
 
-Steps (paper §2.2): undistort both photos (the camera's ``K`` and size are kept) → correlate the
-grid on the area of interest → correlate the stable anchors and remove the camera motion →
-project the pixel displacements on the depth map of the pair's surface epoch (θ filter).
+Steps (paper §2.2): undistort both photos (the camera's ``K`` and size are kept), soften their
+vegetation and remove their shading (:func:`soften_vegetation`, :func:`remove_shading`) →
+correlate the grid on the area of interest → correlate the stable anchors and remove the
+camera motion → project the pixel displacements on the depth map of the pair's surface epoch
+(θ filter).
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ class PairTask:
     cache_dir: str | None = None
     vegetation_mask: str | None = None   # same space as the other masks
     vegetation_sigma_px: float = 0.0     # > 0: vegetation pixels low-passed before correlation
+    shading_sigma_px: float = 0.0        # > 0: each photo's shading (low-pass) removed first
 
 
 @dataclass
@@ -108,10 +111,11 @@ def _cached_mask(key, space, camera_key, cache_dir):
 
 
 @lru_cache(maxsize=3)
-def _cached_photo(key, camera_key, cache_dir, vegetation=None):
+def _cached_photo(key, camera_key, cache_dir, vegetation=None, shading_px=0.0):
     """A photo decoded to grey and undistorted (cubic), its vegetation low-passed when
-    ``vegetation = (mask key, mask space, σ px)``; once per worker: the pairs of a day share
-    their photos (a network pairs the new photo with the k previous ones)."""
+    ``vegetation = (mask key, mask space, σ px)``, its shading removed when ``shading_px`` > 0
+    (:func:`remove_shading`); once per worker: the pairs of a day share their photos (a network
+    pairs the new photo with the k previous ones)."""
     from ..camera import Camera, undistort_image
     from ..io.images import read_image
 
@@ -121,6 +125,8 @@ def _cached_photo(key, camera_key, cache_dir, vegetation=None):
     if vegetation is not None:
         veg_key, space, sigma = vegetation
         img = soften_vegetation(img, _cached_mask(veg_key, space, camera_key, cache_dir), sigma)
+    if shading_px > 0:
+        img = remove_shading(img, shading_px)
     img.flags.writeable = False
     return img
 
@@ -146,6 +152,24 @@ def soften_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float
     img = np.asarray(image, dtype=np.float32)
     blur = cv2.GaussianBlur(img, (0, 0), sigmaX=float(sigma_px), borderType=cv2.BORDER_REFLECT)
     return np.where(vegetation, blur, img)
+
+
+def remove_shading(image: np.ndarray, sigma_px: float) -> np.ndarray:
+    """The photo less its Gaussian low-pass (σ in px), plus its mean grey level (float32).
+
+    The light of a photo — the sun's height and direction, an overcast sky — shades the relief
+    of the ground at scales larger than its texture; the correlation of a 40 px patch takes a
+    change of that shading between two photos for a shift (each is normalised by its mean and
+    contrast, not by a gradient across it). On the bundled site a pair of photos in different
+    light is 0.01–0.3 px off at a node, against 0.01 px for photos in the same light. Removing
+    the low-pass keeps the texture (which moves with the ground) and drops most of the shading
+    (a linear gradient exactly, away from the border).
+    """
+    import cv2
+
+    img = np.asarray(image, dtype=np.float32)
+    blur = cv2.GaussianBlur(img, (0, 0), sigmaX=float(sigma_px), borderType=cv2.BORDER_REFLECT)
+    return img - blur + np.float32(img.mean())
 
 
 def _motion_record(motion) -> dict:
@@ -182,8 +206,9 @@ def run_pair(task: PairTask) -> PairOutcome:
         veg = None
         if task.vegetation_mask is not None and task.vegetation_sigma_px > 0:
             veg = (_file_key(task.vegetation_mask), task.mask_space, task.vegetation_sigma_px)
-        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache, veg)
-        later = _cached_photo(_file_key(task.later_path), cam_key, cache, veg)
+        shade = float(task.shading_sigma_px)
+        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache, veg, shade)
+        later = _cached_photo(_file_key(task.later_path), cam_key, cache, veg, shade)
         params = DicParams(**task.dic)
         aoi = mask(task.aoi_mask)
         motion = None

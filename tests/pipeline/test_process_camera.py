@@ -103,3 +103,50 @@ def test_a_corrupt_photo_fails_its_pairs_with_the_file_named(site_copy):
     assert report.gaps and all(bad.name in g["reason"] or "decode" in g["reason"]
                                for g in report.gaps)
     assert _count(site_copy, "pairs", "WHERE status = 'failed'") >= 1
+
+
+def test_the_shading_setting_reaches_every_pair_and_decides_its_numbers(site_copy,
+                                                                         monkeypatch):
+    """``run.shading_sigma_px`` (default 2 px) is handed to every pair unit and is part of the
+    pairs' settings: set to 0, the same photos are correlated again, as they are, and their
+    node displacements differ; a value outside 0–50 px is a user error naming the key."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from diphorm.core.errors import ConfigError
+    from diphorm.core.pipeline import _unit
+
+    seen = []
+    real = _unit.run_pair
+
+    def spy(task):
+        seen.append(task.shading_sigma_px)
+        return real(task)
+
+    monkeypatch.setattr(_unit, "run_pair", spy)
+    photos = truth_selection(site_copy)[:3]
+    with ThreadPoolExecutor(1) as pool:
+        r1 = _run(site_copy, photos, pairing="consecutive", executor=pool)
+    assert r1.pairs == 2 and seen == [2.0, 2.0]
+    toml = site_copy / "site.toml"
+    plain = toml.read_text()
+    assert "[run]" in plain
+    toml.write_text(plain.replace("[run]", "[run]\nshading_sigma_px = 0"))
+    seen.clear()
+    with ThreadPoolExecutor(1) as pool:
+        r2 = _run(site_copy, photos, pairing="consecutive", executor=pool)
+    assert r2.pairs == 2 and seen == [0.0, 0.0]
+    con = sqlite3.connect(site_copy / "diphorm.gpkg")
+    rows = con.execute("SELECT p.settings, n.node_id, n.u_px FROM pair_nodes n JOIN pairs p "
+                       "ON p.id = n.pair_id WHERE n.status = 'ok' AND p.ref_image = ?",
+                       (photos[0].image,)).fetchall()
+    con.close()
+    by = {}
+    for s, node, u in rows:
+        by.setdefault(s, {})[node] = u
+    assert len(by) == 2
+    a, b = by.values()
+    common = sorted(set(a) & set(b))
+    assert common and any(abs(a[n] - b[n]) > 1e-4 for n in common)
+    toml.write_text(plain.replace("[run]", "[run]\nshading_sigma_px = -1"))
+    with pytest.raises(ConfigError, match="run.shading_sigma_px"):
+        load_site(site_copy)

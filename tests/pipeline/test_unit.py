@@ -1,4 +1,5 @@
-"""The unit of work's own steps: the vegetation low-pass and the per-worker caches."""
+"""The unit of work's own steps: the vegetation low-pass, the shading removal and the
+per-worker caches."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import pytest
 from diphorm.core.dic import DicParams, match_grid
 from diphorm.core.dic._synthetic import fourier_shift, fractal_texture
 from diphorm.core.pipeline import _unit
-from diphorm.core.pipeline._unit import soften_vegetation
+from diphorm.core.pipeline._unit import remove_shading, soften_vegetation
 
 
 def _vegetated_pair():
@@ -46,6 +47,49 @@ def test_softened_vegetation_no_longer_misleads_the_patches_that_reach_into_it()
     assert p90[8.0] < 0.25 * p90[0.0]
     soft = soften_vegetation(ref, veg, 8.0)
     assert np.array_equal(soft[~veg], ref[~veg]) and not np.array_equal(soft[veg], ref[veg])
+
+
+def _smooth_field(seed: int, shape=(320, 320), sigma_px: float = 20.0) -> np.ndarray:
+    """A smooth random field of unit standard deviation (shading over the relief)."""
+    n = np.random.default_rng(seed).standard_normal(shape).astype(np.float32)
+    f = cv2.GaussianBlur(n, (0, 0), sigma_px)
+    return f / f.std()
+
+
+def test_removed_shading_no_longer_moves_the_match():
+    """A texture shifted by exactly (0.3, −0.2) px whose shading changed between the photos
+    (the sun moved: ±30 % multiplicative and ±0.5 texture-σ additive smooth fields, σ 20 px,
+    different in each photo). As they are: p90 error 0.22 px and 105 of 225 nodes below the
+    NCC threshold; with the shading removed (σ = 2 px): p90 0.008 px, every node kept. The
+    test asks for p90 < 0.02 px and a 10× cut. Without a change of light the removal costs
+    nothing (p90 < 0.02 px); a linear gradient is removed exactly away from the border (the
+    blur of a plane is the plane), the mean grey level is kept."""
+    tex = fractal_texture((320, 320), seed=1).astype(np.float64)
+    shaded = [(tex * (1 + 0.3 * _smooth_field(3)) + 0.5 * tex.std() * _smooth_field(4)),
+              (fourier_shift(tex, 0.3, -0.2) * (1 + 0.3 * _smooth_field(5))
+               + 0.5 * tex.std() * _smooth_field(6))]
+    ref, later = (a.astype(np.float32) for a in shaded)
+    p = DicParams(patch=40, spacing=20, search=4, percentile=100.0)
+
+    def p90_and_kept(a, b):
+        r = match_grid(a, b, p)
+        ok = r.status == "ok"
+        return float(np.percentile(np.hypot(r.u[ok] - 0.3, r.v[ok] + 0.2), 90)), int(ok.sum())
+
+    raw, kept_raw = p90_and_kept(ref, later)
+    fixed, kept = p90_and_kept(remove_shading(ref, 2.0), remove_shading(later, 2.0))
+    assert fixed < 0.02 and fixed < 0.1 * raw and kept > kept_raw
+    plain = tex.astype(np.float32)
+    same, _ = p90_and_kept(remove_shading(plain, 2.0),
+                           remove_shading(fourier_shift(tex, 0.3, -0.2).astype(np.float32), 2.0))
+    assert same < 0.02
+    yy, xx = np.mgrid[0:320, 0:320].astype(np.float32)
+    ramp = plain + 0.4 * xx - 0.25 * yy
+    out = remove_shading(ramp, 2.0)
+    inner = (slice(20, -20), slice(20, -20))
+    base = remove_shading(plain, 2.0)
+    assert np.abs((out - out.mean())[inner] - (base - base.mean())[inner]).max() < 1e-2
+    assert out.dtype == np.float32 and abs(float(out.mean()) - float(ramp.mean())) < 1e-2
 
 
 def test_a_worker_reads_each_photo_and_mask_once_and_cannot_alter_them(tmp_path, monkeypatch):
