@@ -92,6 +92,7 @@ RUN_KEYS = {
     "restart_m": _POS_NUM,
     "weighting": ((str,), lambda v: v in ("node", "pair"), '"node" or "pair"'),
     "vegetation_sigma_px": ((int, float), lambda v: 0 <= v <= 50, "a number of px in [0, 50]"),
+    "transient_ncc_drop": ((int, float), lambda v: 0 <= v < 1, "an NCC margin in [0, 1)"),
     "workers": _POS_INT,
     "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),

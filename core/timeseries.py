@@ -28,6 +28,15 @@ gap is bridged by the longer pairs).
   moving what the data decide); the flag marks the date whose step was interpolated (the later
   dates of the group add measured steps to it) and σ grows accordingly. The last date of a
   record with no data is continued at the previous velocity.
+* **Transient changes.** A patch under snow, a fog patch, an obstruction or a light that no
+  photo around had changes the node's appearance on that photo alone: every pair that touches
+  the photo is off the same way (on the bundled site a 30 %-snow photo put two nodes 0.2 px off
+  in all six of its pairs), so the network cannot outvote it. :func:`transient_changes` finds
+  such (date, node) cells from the pairs' NCC — every pair touching the date correlates worse
+  than the pairs that bridge it — and :func:`solve_network` (``transient``) leaves the node's
+  pairs of that photo out: the date is interpolated like any other gap, and a record whose
+  first dates are transient starts (0) on its first clear date (nothing is extrapolated
+  before it).
 * **Never interpolated.** A node that has no valid pair at all keeps NaN (its status — masked,
   θ, no depth — says why).
 * **Surface epochs.** A node whose ground changed with a new surface epoch (a collapse) restarts
@@ -44,7 +53,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["NetworkSolution", "pairs_for", "solve_network", "PAIRINGS", "WEIGHTINGS"]
+__all__ = ["NetworkSolution", "pairs_for", "solve_network", "transient_changes", "PAIRINGS",
+           "WEIGHTINGS", "TRANSIENT_NCC_DROP"]
 
 #: Pairing strategies (see :func:`pairs_for`).
 PAIRINGS = ("consecutive", "reference", "network")
@@ -132,6 +142,67 @@ class NetworkSolution:
         return v
 
 
+#: Default NCC margin of :func:`transient_changes` (``run.transient_ncc_drop``; 0 = off).
+TRANSIENT_NCC_DROP = 0.04
+
+
+def transient_changes(pairs, ncc, valid, n_dates: int,
+                      drop: float = TRANSIENT_NCC_DROP) -> np.ndarray:
+    """(date, node) cells whose patch changed on that photo alone (snow, a fog patch…).
+
+    A node is *transient* on date ``j`` when at least two of its valid pairs touch ``j``, one
+    of them to a later photo, and even the best of them correlates worse, by more than
+    ``drop``, than the median of the node's valid pairs that bridge ``j`` (both ends inside the
+    span of the pairs touching ``j``, neither at ``j``). The bridge is the yardstick because it
+    saw the same ground under the light of the days around: a lasting change (the collapse, a
+    new season) lowers both, and what is left is what that photo alone did to that patch. Only
+    a redundant network has bridges: consecutive or reference pairs flag nothing. The newest
+    photo is tested once a later one is paired with it (until then nothing would bridge it:
+    its value would be extrapolated).
+
+    Parameters
+    ----------
+    pairs : sequence of (i, j)
+        Date indices of each pair, ``i < j``.
+    ncc : array (P, N)
+        The node's NCC in each pair.
+    valid : array (P, N) bool
+        The pair measured the node (status ``ok``).
+    n_dates : int
+    drop : float
+        NCC margin; 0 or less flags nothing.
+
+    Returns
+    -------
+    ndarray (T, N) bool
+    """
+    c = np.asarray(ncc, dtype=np.float64)
+    ok = np.asarray(valid, dtype=bool)
+    if c.ndim != 2 or c.shape != ok.shape or c.shape[0] != len(pairs):
+        raise ValueError(f"ncc and valid must have shape (P={len(pairs)}, N), got {c.shape} and "
+                         f"{ok.shape}")
+    out = np.zeros((int(n_dates), c.shape[1]), dtype=bool)
+    if drop <= 0 or not len(pairs):
+        return out
+    c = np.where(ok & np.isfinite(c), c, np.nan)
+    ij = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    for j in range(int(n_dates)):
+        touch = (ij[:, 0] == j) | (ij[:, 1] == j)
+        if touch.sum() < 2 or not (ij[:, 0] == j).any():
+            continue
+        lo, hi = ij[touch].min(), ij[touch].max()
+        bridge = ~touch & (ij[:, 0] >= lo) & (ij[:, 1] <= hi)
+        if not bridge.any():
+            continue
+        ct, cb = c[touch], c[bridge]
+        later = np.isfinite(c[ij[:, 0] == j]).any(axis=0)
+        use = (np.isfinite(ct).sum(axis=0) >= 2) & later & np.isfinite(cb).any(axis=0)
+        if use.any():
+            best = np.nanmax(ct[:, use], axis=0)
+            out[j, np.flatnonzero(use)] = best < np.nanmedian(cb[:, use], axis=0) - drop
+    return out
+
+
 def _components(n: int, edges) -> np.ndarray:
     """Connected-component label of each of ``n`` vertices (union–find)."""
     parent = list(range(n))
@@ -198,12 +269,18 @@ def _solve_segment(t, pairs, w, seg, valid_p):
     return np.array(rows).reshape(len(rows), m), np.array(wts), np.array(kinds), interp
 
 
+def _first_clear(covered_n, lo: int, hi: int) -> int:
+    """The first date of ``lo…hi−1`` not flagged in ``covered_n`` (``hi`` when all are)."""
+    free = np.flatnonzero(~covered_n[lo:hi])
+    return lo + int(free[0]) if free.size else hi
+
+
 #: How :func:`solve_network` weighs a node's pairs (see the module text).
 WEIGHTINGS = ("node", "pair")
 
 
 def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
-                  weighting: str = "node") -> NetworkSolution:
+                  weighting: str = "node", transient=None) -> NetworkSolution:
     """Cumulative displacement per node and date from pair displacements (see the module text).
 
     Parameters
@@ -224,6 +301,10 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
     weighting : {"node", "pair"}
         ``node``: each node weighs its pairs by its own ``1/σ[p, n]²``; ``pair``: by the pair's
         median σ (the same for every node).
+    transient : array (T, N) bool, optional
+        Dates on which a node's patch changed on that photo alone (:func:`transient_changes`):
+        the node's pairs touching them are left out, the dates interpolated; a node's record
+        (and a restarted one) begins on its first date that is not transient, NaN before it.
 
     Returns
     -------
@@ -252,6 +333,12 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
     if restart.shape != (N,) or np.any((restart < 0) | (restart >= max(T, 1))):
         raise ValueError("restart must be (N,) date indices")
     ok = ok & np.isfinite(d).all(axis=2) & np.isfinite(s) & (s > 0)
+    covered = np.zeros((T, N), bool) if transient is None else np.asarray(transient, bool)
+    if covered.shape != (T, N):
+        raise ValueError(f"transient must have shape (T={T}, N={N}), got {covered.shape}")
+    if P:
+        ij = np.array(pairs, dtype=np.int64)
+        ok = ok & ~covered[ij[:, 0]] & ~covered[ij[:, 1]]
 
     # a pair's weight: its median σ over its valid nodes
     sig_p = np.array([np.median(s[q, ok[q]]) if ok[q].any() else np.inf for q in range(P)])
@@ -282,11 +369,14 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
             for q, (i, j) in enumerate(pairs):
                 if i < cut <= j:
                     valid_n[q] = False
-        keys.setdefault((valid_n.tobytes(), cut), []).append(n)
-    for (vbytes, cut), nodes in keys.items():
+        # a record begins on its first date that is not transient (also after a restart)
+        starts = tuple(_first_clear(covered[:, n], a, b)
+                       for a, b in ([(0, cut), (cut, T)] if cut else [(0, T)]))
+        keys.setdefault((valid_n.tobytes(), cut, starts), []).append(n)
+    for (vbytes, cut, starts), nodes in keys.items():
         valid_p = np.frombuffer(vbytes, dtype=bool)
         nodes = np.array(nodes)
-        for lo, hi in ([(0, cut), (cut, T)] if cut else [(0, T)]):
+        for lo, hi in zip(starts, [cut, T] if cut else [T]):
             if hi - lo < 1:
                 continue
             start[lo, nodes] = True

@@ -32,8 +32,10 @@ _OPTIONAL = {"camera": "", "mag_mm": np.nan, "sigma_mm": np.nan, "vel_mm_d": np.
              "epoch": ""}
 #: Columns of a node-position table.
 NODE_COLUMNS = ("node_id", "x", "y", "z")
-#: Statuses whose values are measurements (or their temporal interpolation) to use.
-USABLE_STATUSES = ("ok", "interpolated")
+#: Statuses whose values are measurements (or their temporal interpolation) to use;
+#: ``transient`` is a date whose patch changed on that photo alone (snow…), interpolated — NaN,
+#: and so unused, before a record's first clear date.
+USABLE_STATUSES = ("ok", "interpolated", "transient")
 #: Columns of :func:`period_displacement`.
 PERIOD_COLUMNS = ("node_id", "camera", "date_from", "date_to", "days", "de_mm", "dn_mm",
                   "dz_mm", "dh_mm", "mag_mm", "vel_mm_d", "ncc", "theta_deg", "gsd_m",

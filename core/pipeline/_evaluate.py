@@ -94,7 +94,9 @@ def evaluate_site(site, store, camera: str | None = None, radius_m: float | None
     anchor = nodes["anchor"] > 0
     tdt = [_parse(t) for t in times]
     tsec = np.array([t.timestamp() for t in tdt])
-    good = np.isin(status, ("ok", "interpolated"))
+    # interpolated values count (a transient date's too: the products show them); a record that
+    # begins later (its first dates transient) has no value there, NaN
+    good = np.isin(status, ("ok", "interpolated", "transient")) & np.isfinite(disp).all(axis=2)
     cont = ~restart                              # nodes with one record from the first date
     # where a node restarted (a new surface epoch changed its ground), and its new position
     restart_at = np.full(len(cont), len(times) + 1)

@@ -97,12 +97,16 @@ VEGETATION_SIGMA_PX = 8.0
 
 
 def run_settings(site) -> dict:
-    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``, ``weighting``."""
+    """The site's run settings, validated: ``pairing``, ``k``, ``restart_m``, ``weighting``,
+    ``transient_ncc_drop`` (the series' test of transient changes, 0 = off)."""
+    from ..timeseries import TRANSIENT_NCC_DROP
+
     r = getattr(site, "run", None) or {}
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
             "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers"),
             "weighting": r.get("weighting", "node"),
-            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX))}
+            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX)),
+            "transient_ncc_drop": float(r.get("transient_ncc_drop", TRANSIENT_NCC_DROP))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -487,7 +491,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                   report):
     """Solve the camera's network and rewrite its series when its pairs changed."""
     from ..store import _monitoring as ms
-    from ..timeseries import solve_network
+    from ..timeseries import solve_network, transient_changes
 
     done = {}
     for s in set(settings.values()):
@@ -500,7 +504,9 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     key = _hash({"pairs": [(photos[i].image, photos[j].image, settings[epochs[i].id])
                            for i, j in used],
                  "photos": [p.image for p in photos], "pairing": pairing,
-                 "restart_m": rs["restart_m"], "weighting": rs["weighting"]})
+                 "restart_m": rs["restart_m"], "weighting": rs["weighting"],
+                 **({"transient_ncc_drop": rs["transient_ncc_drop"]}
+                    if rs["transient_ncc_drop"] > 0 else {})})
     meta_key = f"series:{cam_id}"
     if store.meta(meta_key) == key:
         return
@@ -509,8 +515,10 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     n_nodes = len(xyz0)
     if n_nodes == 0:
         return
-    status, d, sig = ms.pair_arrays(store, ids, n_nodes)
+    status, d, sig, ncc = ms.pair_arrays(store, ids, n_nodes, with_ncc=True)
     valid = status == "ok"
+    # a patch under snow (a fog patch…) on one photo alone: its pairs of that photo are left out
+    transient = transient_changes(used, ncc, valid, len(photos), drop=rs["transient_ncc_drop"])
     # a node whose ground moved with a new surface epoch restarts there (re-referenced)
     restart = np.zeros(n_nodes, dtype=np.int64)
     prev = xyz0
@@ -525,7 +533,8 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                 prev = cur
     t0 = photos[0].time_utc
     t_days = np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos])
-    sol = solve_network(t_days, used, d, sig, valid, restart=restart, weighting=rs["weighting"])
+    sol = solve_network(t_days, used, d, sig, valid, restart=restart, weighting=rs["weighting"],
+                        transient=transient)
     vel = sol.velocity_mm_d(t_days)
     never = _never_status(status)
     rows = []
@@ -536,7 +545,8 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
         disp = sol.disp_mm[ti]
         mag = np.linalg.norm(disp, axis=1)
         st = np.where(~sol.measured, never,
-                      np.where(sol.interpolated[ti], "interpolated", "ok")).tolist()
+                      np.where(transient[ti], "transient",
+                               np.where(sol.interpolated[ti], "interpolated", "ok"))).tolist()
         ep = [epochs[ti].id if ti >= r or r == 0 else epochs[0].id for r in restart.tolist()]
         cols = [_none_where_nan(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
                                              sol.sigma_mm[ti], vel[ti])]
@@ -549,6 +559,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     creport["series_rows"] = len(rows)
     creport["nodes_measured"] = int(sol.measured.sum())
     creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
+    creport["transient_cells"] = int((transient & sol.measured[None, :]).sum())
 
 
 def _none_where_nan(a) -> list:

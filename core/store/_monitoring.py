@@ -170,23 +170,26 @@ def write_pair(store, outcome, ref_time_utc: str, later_time_utc: str, settings:
     return pid
 
 
-def pair_arrays(store, pair_ids, n_nodes: int):
-    """Stacked node arrays of pairs: ``(status (P, N) str, d_mm (P, N, 3), sigma_mm (P, N))``."""
+def pair_arrays(store, pair_ids, n_nodes: int, with_ncc: bool = False):
+    """Stacked node arrays of pairs: ``(status (P, N) str, d_mm (P, N, 3), sigma_mm (P, N))``,
+    and ``ncc (P, N)`` fourth when ``with_ncc``."""
     P = len(pair_ids)
     status = _np.full((P, n_nodes), "missing", dtype="U16")
     d = _np.full((P, n_nodes, 3), _np.nan)
     sig = _np.full((P, n_nodes), _np.nan)
+    ncc = _np.full((P, n_nodes), _np.nan)
     for k, pid in enumerate(pair_ids):
-        rows = store.query("SELECT node_id, status, de_mm, dn_mm, dz_mm, sigma_mm FROM "
+        rows = store.query("SELECT node_id, status, de_mm, dn_mm, dz_mm, sigma_mm, ncc FROM "
                            "pair_nodes WHERE pair_id = ? ORDER BY node_id", (pid,))
         if not rows:
             continue
-        a = _np.array([(r[0], r[2], r[3], r[4], r[5]) for r in rows], dtype=_np.float64)
+        a = _np.array([(r[0], r[2], r[3], r[4], r[5], r[6]) for r in rows], dtype=_np.float64)
         idx = a[:, 0].astype(int)
         status[k, idx] = [r[1] for r in rows]
         d[k, idx] = a[:, 1:4]
         sig[k, idx] = a[:, 4]
-    return status, d, sig
+        ncc[k, idx] = a[:, 5]
+    return (status, d, sig, ncc) if with_ncc else (status, d, sig)
 
 
 def has_nodes(store, camera: str, epoch: str) -> bool:

@@ -24,7 +24,7 @@
         <rule filter="&quot;mag_mm&quot; > 500.0000 AND &quot;mag_mm&quot; &lt;= 1000000000.0000" label="> 500 mm" key="{67b8c34d-51f5-4e04-855e-9cdfca7409ce}" symbol="6"/>
       </rule>
       <rule filter="&quot;status&quot; = 'theta'" label="Rejected: line of sight > θ max (theta)" checkstate="0" key="{a9cf5d41-8262-41e8-8b7b-9b11a1096617}" symbol="7"/>
-      <rule filter="&quot;status&quot; IN ('low_ncc', 'percentile')" label="Rejected: NCC or percentile filter" checkstate="0" key="{b6fde444-2a06-4868-8a4a-ecaa8bef2ab6}" symbol="8"/>
+      <rule filter="&quot;status&quot; IN ('low_ncc', 'percentile', 'transient')" label="Rejected: NCC or percentile filter, or a transient change of that photo (snow…)" checkstate="0" key="{b6fde444-2a06-4868-8a4a-ecaa8bef2ab6}" symbol="8"/>
       <rule filter="ELSE" label="Not measured (masked, edge, no texture, no depth…)" checkstate="0" key="{e330000b-c496-4a01-8fe1-54c81b151407}" symbol="9"/>
     </rules>
     <symbols>

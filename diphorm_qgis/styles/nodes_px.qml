@@ -24,7 +24,7 @@
         <rule filter="(sqrt(&quot;u&quot; * &quot;u&quot; + &quot;v&quot; * &quot;v&quot;)) > 20.0000 AND (sqrt(&quot;u&quot; * &quot;u&quot; + &quot;v&quot; * &quot;v&quot;)) &lt;= 1000000000.0000" label="> 20 px" key="{be527fa7-a894-43ee-89f7-f67f07c5bfc1}" symbol="6"/>
       </rule>
       <rule filter="&quot;status&quot; = 'theta'" label="Rejected: line of sight > θ max (theta)" checkstate="0" key="{4ba6ec2b-27d8-4ae4-9bb1-c8307a9d78ef}" symbol="7"/>
-      <rule filter="&quot;status&quot; IN ('low_ncc', 'percentile')" label="Rejected: NCC or percentile filter" checkstate="0" key="{969f1880-a182-4583-a521-1771bd31ace0}" symbol="8"/>
+      <rule filter="&quot;status&quot; IN ('low_ncc', 'percentile', 'transient')" label="Rejected: NCC or percentile filter, or a transient change of that photo (snow…)" checkstate="0" key="{969f1880-a182-4583-a521-1771bd31ace0}" symbol="8"/>
       <rule filter="ELSE" label="Not measured (masked, edge, no texture, no depth…)" checkstate="0" key="{163d28b6-e79c-4935-98ec-36772a652502}" symbol="9"/>
     </rules>
     <symbols>

@@ -57,6 +57,7 @@ def drawn(layer) -> dict:
 STATUS_ROWS = [  # name, status, mag_mm (u, v px for the pixel layer)
     ("small", "ok", 3.0), ("mid", "ok", 30.0), ("large", "ok", 300.0), ("huge", "ok", 5000.0),
     ("theta", "theta", 40.0), ("lowncc", "low_ncc", 40.0), ("masked", "masked", None),
+    ("snow", "transient", 40.0),
 ]
 
 
