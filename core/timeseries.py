@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["NetworkSolution", "pairs_for", "solve_network", "transient_changes", "PAIRINGS",
-           "WEIGHTINGS", "TRANSIENT_NCC_DROP"]
+           "WEIGHTINGS", "TRANSIENT_NCC_DROP", "TRANSIENT_LONGEST"]
 
 #: Pairing strategies (see :func:`pairs_for`).
 PAIRINGS = ("consecutive", "reference", "network")
@@ -144,16 +144,23 @@ class NetworkSolution:
 
 #: Default NCC margin of :func:`transient_changes` (``run.transient_ncc_drop``; 0 = off).
 TRANSIENT_NCC_DROP = 0.04
+#: Longest run of consecutive photos :func:`transient_changes` tests as one change. 1: on the
+#: bundled site and small seed 7 runs of 2 also fix a baseline in a two-day overcast spell
+#: (seed 7's T05: RMSE 0.106 → 0.030 GSD), but on small seed 1 they flag two days after the
+#: collapse whose interpolation is worse than their pairs (node error 0.065 → 0.092 px).
+TRANSIENT_LONGEST = 1
 
 
-def transient_changes(pairs, ncc, valid, n_dates: int,
-                      drop: float = TRANSIENT_NCC_DROP) -> np.ndarray:
+def transient_changes(pairs, ncc, valid, n_dates: int, drop: float = TRANSIENT_NCC_DROP,
+                      longest: int = TRANSIENT_LONGEST) -> np.ndarray:
     """(date, node) cells whose patch changed on that photo alone (snow, a fog patch…).
 
     A node is *transient* on date ``j`` when at least two of its valid pairs touch ``j``, one
     of them to a later photo, and even the best of them correlates worse, by more than
     ``drop``, than the median of the node's valid pairs that bridge ``j`` (both ends inside the
-    span of the pairs touching ``j``, neither at ``j``). The bridge is the yardstick because it
+    span of the pairs touching ``j``, neither at ``j``). With ``longest`` > 1 a run of up to
+    that many consecutive photos is tested the same way as one (the pairs inside the run are
+    left out of both sides). The bridge is the yardstick because it
     saw the same ground under the light of the days around: a lasting change (the collapse, a
     new season) lowers both, and what is left is what that photo alone did to that patch. Only
     a redundant network has bridges: consecutive or reference pairs flag nothing. The newest
@@ -171,11 +178,16 @@ def transient_changes(pairs, ncc, valid, n_dates: int,
     n_dates : int
     drop : float
         NCC margin; 0 or less flags nothing.
+    longest : int
+        Longest run of consecutive photos tested as one change (default
+        :data:`TRANSIENT_LONGEST`).
 
     Returns
     -------
     ndarray (T, N) bool
     """
+    if int(longest) < 1:
+        raise ValueError(f"longest must be ≥ 1, got {longest}")
     c = np.asarray(ncc, dtype=np.float64)
     ok = np.asarray(valid, dtype=bool)
     if c.ndim != 2 or c.shape != ok.shape or c.shape[0] != len(pairs):
@@ -186,20 +198,25 @@ def transient_changes(pairs, ncc, valid, n_dates: int,
         return out
     c = np.where(ok & np.isfinite(c), c, np.nan)
     ij = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    for j in range(int(n_dates)):
-        touch = (ij[:, 0] == j) | (ij[:, 1] == j)
-        if touch.sum() < 2 or not (ij[:, 0] == j).any():
-            continue
-        lo, hi = ij[touch].min(), ij[touch].max()
-        bridge = ~touch & (ij[:, 0] >= lo) & (ij[:, 1] <= hi)
-        if not bridge.any():
-            continue
-        ct, cb = c[touch], c[bridge]
-        later = np.isfinite(c[ij[:, 0] == j]).any(axis=0)
-        use = (np.isfinite(ct).sum(axis=0) >= 2) & later & np.isfinite(cb).any(axis=0)
-        if use.any():
-            best = np.nanmax(ct[:, use], axis=0)
-            out[j, np.flatnonzero(use)] = best < np.nanmedian(cb[:, use], axis=0) - drop
+    for run in range(1, int(longest) + 1):
+        for j in range(int(n_dates) - run + 1):
+            e = j + run - 1                          # the run of photos j…e
+            in_a = (ij[:, 0] >= j) & (ij[:, 0] <= e)
+            in_b = (ij[:, 1] >= j) & (ij[:, 1] <= e)
+            touch = in_a ^ in_b                      # pairs between the run and the rest
+            if touch.sum() < 2 or not (in_a & (ij[:, 1] > e)).any():
+                continue
+            lo, hi = ij[touch].min(), ij[touch].max()
+            bridge = ~in_a & ~in_b & (ij[:, 0] >= lo) & (ij[:, 1] <= hi)
+            if not bridge.any():
+                continue
+            ct, cb = c[touch], c[bridge]
+            later = np.isfinite(c[in_a & (ij[:, 1] > e)]).any(axis=0)
+            use = (np.isfinite(ct).sum(axis=0) >= 2) & later & np.isfinite(cb).any(axis=0)
+            if use.any():
+                best = np.nanmax(ct[:, use], axis=0)
+                low = best < np.nanmedian(cb[:, use], axis=0) - drop
+                out[j:e + 1, np.flatnonzero(use)[low]] = True
     return out
 
 

@@ -491,7 +491,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                   report):
     """Solve the camera's network and rewrite its series when its pairs changed."""
     from ..store import _monitoring as ms
-    from ..timeseries import solve_network, transient_changes
+    from ..timeseries import TRANSIENT_LONGEST, solve_network, transient_changes
 
     done = {}
     for s in set(settings.values()):
@@ -505,7 +505,8 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                            for i, j in used],
                  "photos": [p.image for p in photos], "pairing": pairing,
                  "restart_m": rs["restart_m"], "weighting": rs["weighting"],
-                 **({"transient_ncc_drop": rs["transient_ncc_drop"]}
+                 **({"transient_ncc_drop": rs["transient_ncc_drop"],
+                     "transient_longest": TRANSIENT_LONGEST}
                     if rs["transient_ncc_drop"] > 0 else {})})
     meta_key = f"series:{cam_id}"
     if store.meta(meta_key) == key:

@@ -146,6 +146,23 @@ def test_a_lasting_change_or_a_chain_flags_nothing():
     assert not transient_changes(pairs, ncc2, ok, T, drop=0.04).any()
 
 
+def test_a_run_of_two_photos_is_found_only_when_asked():
+    """Two consecutive photos under the same cover agree with each other (their own pair is
+    good), so the one-photo test keeps them; ``longest=2`` tests the pair of photos as one."""
+    T, N = 10, 2
+    pairs = pairs_for(T, "network", k=3)
+    ncc = np.full((len(pairs), N), 0.98)
+    for q, (i, j) in enumerate(pairs):
+        if (i in (4, 5)) != (j in (4, 5)):
+            ncc[q, 0] = 0.90                    # node 0 changed on photos 4 and 5
+    ok = np.ones_like(ncc, bool)
+    assert not transient_changes(pairs, ncc, ok, T).any()
+    two = transient_changes(pairs, ncc, ok, T, longest=2)
+    assert two[[4, 5], 0].all() and two.sum() == 2
+    with pytest.raises(ValueError, match="longest"):
+        transient_changes(pairs, ncc, ok, T, longest=0)
+
+
 def test_bad_shapes_are_named():
     pairs = pairs_for(4, "network", k=2)
     with pytest.raises(ValueError, match="ncc and valid must have shape"):
