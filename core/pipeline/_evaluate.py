@@ -7,6 +7,10 @@ For sites that carry a truth (``[truth]`` in ``site.toml``: the synthetic ones):
   displacement over the same dates: ``rmse_mm`` (RMS of the 3D vector error), ``bias_mm``
   (mean error of the magnitude), ``gsd_mm`` (median GSD of the nodes used), ``n`` (dates).
   A target destroyed during the record is reported as not surviving and left out of the totals.
+  The series' values count whatever their usable status (``ok``, ``interpolated``,
+  ``transient``: a date bridged in time is what the products show, so it is measured too); a
+  node whose record begins after the target's first date (its first photos transient) is left
+  out of that target, not compared from its own start (the truth would then cover another span).
 * **Target weights** (``weights``): ``"sigma"`` (default) — the inverse distance times the
   inverse variance ``1/(σ_0² + σ_k²)`` of the node's series between the target's first date and
   the compared one: the series says which of its few nodes near a target it trusts (a patch
