@@ -93,6 +93,8 @@ def test_good_site_loads(site_dir):
      "unsupported format"),
     (lambda s: s.replace('space = "undistorted"', 'space = "warped"'), "cameras[0].masks.space",
      "expected one of"),
+    (lambda s: s + "\n[run]\ntransient_ncc_drop = 1.5\n", "run.transient_ncc_drop",
+     "an NCC margin in [0, 1)"),
 ])
 def test_bad_site_names_key_and_file(site_dir, edit, key, words):
     p = site_dir / "site.toml"
