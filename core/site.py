@@ -94,6 +94,7 @@ RUN_KEYS = {
     "vegetation_sigma_px": ((int, float), lambda v: 0 <= v <= 50, "a number of px in [0, 50]"),
     "vegetation": ((str,), lambda v: v in ("fill", "lowpass"), '"fill" or "lowpass"'),
     "shading_sigma_px": ((int, float), lambda v: 0 <= v <= 50, "a number of px in [0, 50]"),
+    "transient_ncc_drop": ((int, float), lambda v: 0 <= v < 1, "an NCC margin in [0, 1)"),
     "workers": _POS_INT,
     "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
