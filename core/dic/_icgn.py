@@ -62,9 +62,35 @@ def _sample(coef: np.ndarray, top: np.ndarray, left: np.ndarray, u: np.ndarray, 
     h, w = coef.shape
     inside = (oy >= 0) & (ox >= 0) & (oy + size <= h) & (ox + size <= w)
     win = _patches(coef, np.clip(oy, 0, h - size), np.clip(ox, 0, w - size), size)
-    # Both 1-D passes as batched products with banded matrices (BLAS; faster than shifted
-    # slices): g = Wy · win · Wxᵀ with Wy[i, i + k] = wy[k] (patch × size).
-    return _band(wy, patch, size) @ win @ _band(wx, patch, size, transpose=True), inside
+    return _separable(win.astype(np.float32, copy=False), wy, wx, patch), inside
+
+
+_BLOCK = 10  # rows (columns) of the patch per banded product: see _separable
+
+
+def _separable(win: np.ndarray, wy: np.ndarray, wx: np.ndarray, patch: int) -> np.ndarray:
+    """Both 1-D passes of the B-spline sampling of windows (n, S, S) float32, S = patch +
+    taps − 1: ``g = Wy · win · Wxᵀ`` (n, patch, patch) with ``Wy[i, i + k] = wy[k]``.
+
+    As batched products with banded matrices (BLAS; faster than shifted slices), cut into
+    blocks of ``_BLOCK`` output rows (then columns): a block reads only the ``_BLOCK + taps − 1``
+    window rows it needs, so the products skip most of the band's zeros (half the time of one
+    product with the whole ``patch × S`` band). Every block has the same banded matrix.
+    """
+    n, taps = wy.shape
+    size = patch + taps - 1
+    bs = min(_BLOCK, patch)
+    by = _band(wy, bs, bs + taps - 1)
+    bx = _band(wx, bs, bs + taps - 1, transpose=True)
+    g1 = np.empty((n, patch, size), np.float32)
+    for i in range(0, patch, bs):
+        r = min(bs, patch - i)
+        np.matmul(by[:, :r, :r + taps - 1], win[:, i:i + r + taps - 1], out=g1[:, i:i + r])
+    g = np.empty((n, patch, patch), np.float32)
+    for j in range(0, patch, bs):
+        r = min(bs, patch - j)
+        np.matmul(g1[:, :, j:j + r + taps - 1], bx[:, :r + taps - 1, :r], out=g[:, :, j:j + r])
+    return g
 
 
 def _band(wk: np.ndarray, rows: int, cols: int, transpose: bool = False) -> np.ndarray:
@@ -189,8 +215,12 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
             g, ins = _sample(coef, top[active], left[active], u[active], v[active], patch,
                              order, pad)
         g = g.reshape(active.size, npx)
-        kact = kmat if active.size == n else kmat[active]  # avoid copying K while all iterate
-        sums = np.matmul(kact, g[:, :, None])[:, :, 0].astype(np.float64)
+        if active.size == n:
+            sums = np.matmul(kmat, g[:, :, None])[:, :, 0].astype(np.float64)
+        else:  # the active patches among zeros: cheaper than copying their rows of K
+            full = np.zeros((n, npx), np.float32)
+            full[active] = g
+            sums = np.matmul(kmat, full[:, :, None])[active, :, 0].astype(np.float64)
         sgg = _dots(g, g)
         gbar = sums[:, 0] / npx
         dg = np.sqrt(np.maximum(sgg - npx * gbar * gbar, 0.0))

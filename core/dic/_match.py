@@ -188,7 +188,7 @@ class _Images:
         kmat[:, 0] = 1.0
         std = np.empty(n)
         border = cv2.BORDER_REFLECT_101
-        for t in np.unique(top).tolist():
+        for t in sorted(set(top.tolist())):  # (np.unique would import numpy.ma)
             k = np.flatnonzero(top == t)
             lk = left[k]
             l0, l1 = int(lk.min()), int(lk.max()) + p
@@ -209,13 +209,8 @@ class _Images:
                 else:
                     kmat[k, row] = sliding_window_view(band, (p, p))[oy, ox].reshape(k.size,
                                                                                      -1)
-            if with_texture:  # of the pixels as given: box sums of one band, float64
-                s1, s2 = cv2.integral2(np.ascontiguousarray(self.ref[t:t + p, l0:l1]),
-                                       sdepth=cv2.CV_64F, sqdepth=cv2.CV_64F)
-                c = lk - l0
-                box = [a[p, c + p] - a[0, c + p] - a[p, c] + a[0, c] for a in (s1, s2)]
-                var = (box[1] - box[0] ** 2 / (p * p)) / (p * p)
-                std[k] = np.sqrt(np.maximum(var, 0.0))
+            if with_texture:  # of the pixels as given
+                std[k] = _box_std(self.ref[t:t + p, l0:l1], lk - l0, p)
         return kmat, std
 
 
@@ -237,6 +232,22 @@ class _Images:
         band = cv2.sepFilter2D(self.coef[y0:y1, x0:x1], cv2.CV_32F, self.kb, self.kb,
                                borderType=cv2.BORDER_REFLECT_101)
         return band, y0 - pad, x0 - pad
+
+
+def _box_std(band: np.ndarray, cols: np.ndarray, p: int) -> np.ndarray:
+    """Standard deviation (float64) of the pixels of the ``p``-px squares of a band of ``p``
+    rows starting at the columns ``cols``: column sums (float32 for 8-bit pixels — exact while a
+    column's sum of squares stays below 2²⁴ —, else float64), then running sums over the columns."""
+    dtype = np.float32 if band.dtype == np.uint8 and p * 255 ** 2 < 2 ** 24 else np.float64
+    f = band.astype(dtype)
+    ones = np.ones(p, dtype)
+    sums = []
+    for a in (ones @ f, ones @ (f * f)):
+        run = np.zeros(a.size + 1)
+        np.cumsum(a, dtype=np.float64, out=run[1:])
+        sums.append(run[cols + p] - run[cols])
+    var = (sums[1] - sums[0] ** 2 / (p * p)) / (p * p)
+    return np.sqrt(np.maximum(var, 0.0))
 
 
 def _extra_sigma(p: DicParams) -> float:

@@ -101,7 +101,10 @@ class DicResult:
     def median_ncc(self) -> float:
         """Median NCC of the ``ok`` nodes (NaN if there are none)."""
         sel = self.ok & np.isfinite(self.ncc)
-        return float(np.median(self.ncc[sel])) if sel.any() else float("nan")
+        if not sel.any():
+            return float("nan")
+        v = np.sort(self.ncc[sel])  # (np.median would import numpy.ma: 20 ms for the CLI)
+        return float(0.5 * (v[(v.size - 1) // 2] + v[v.size // 2]))
 
     def summary(self) -> dict:
         """``{"nodes", "ok", "median_ncc", "counts", "seconds"}`` (JSON-able except NaN)."""

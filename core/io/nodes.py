@@ -10,7 +10,6 @@ Both writers write a temporary file next to the target and rename it (atomic).
 
 from __future__ import annotations
 
-import csv
 import os
 import warnings
 from pathlib import Path
@@ -18,8 +17,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .layers import to_gpkg
-from .rasters import pixel_to_map
 
 __all__ = [
     "NODE_COLUMNS",
@@ -143,6 +140,8 @@ def read_nodes_csv(path):
     path = Path(path)
     if not path.is_file():
         raise InputError(f"node table not found: {path}")
+    import csv
+
     with open(path, newline="", encoding="utf-8") as fh:
         reader = csv.DictReader(fh)
         missing = [c for c in NODE_COLUMNS if c not in (reader.fieldnames or [])]
@@ -191,6 +190,9 @@ def write_nodes_gpkg(path, result, layer: str = "nodes") -> Path:
     The file is replaced as a whole (temporary name, then rename).
     """
     import geopandas as gpd
+
+    from .layers import to_gpkg  # (sqlite3: not for a CSV)
+    from .rasters import pixel_to_map
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
