@@ -301,9 +301,51 @@ def _full_search(img: _Images, p: DicParams, top, left, radius, sdy, sdx):
     return u, v, np.isfinite(peak), border
 
 
-def _coarse_search(img: _Images, p: DicParams, top, left, init):
+def _coarse_search(img: _Images, p: DicParams, top, left, init, centre=None):
     """Search on the half-resolution images → full-resolution (u, v) parabola estimate, peak
-    NCC, at_border and the integer peak (2 dx, 2 dy); NaN/−inf where no shift was valid."""
+    NCC, at_border and the integer peak (2 dx, 2 dy); NaN/−inf where no shift was valid.
+
+    The whole range is ``init`` ± ``search``. With ``centre`` (n, 2) (full-resolution u, v;
+    NaN: none), a node is first searched only ±:data:`_LOCAL` half-resolution px around it,
+    and over the whole range where that does not confirm it: no centre, a peak below
+    ``ncc_min``, on the rim of the small window or outside the whole range, or a window cut by
+    the image border.
+    """
+    radius = ceil(p.search / 2)
+    sdy = np.rint(init[:, 1] / 2).astype(np.int64)
+    sdx = np.rint(init[:, 0] / 2).astype(np.int64)
+    if centre is None:
+        return _half_search(img, p, top, left, sdy, sdx, radius)
+    out = [np.full(top.size, np.nan), np.full(top.size, np.nan),
+           np.full(top.size, -np.inf), np.zeros(top.size, bool),
+           np.zeros(top.size, np.int64), np.zeros(top.size, np.int64)]
+    with np.errstate(invalid="ignore"):
+        near = np.flatnonzero(np.isfinite(centre).all(axis=1))
+        cy = np.rint(centre[near, 1] / 2).astype(np.int64)
+        cx = np.rint(centre[near, 0] / 2).astype(np.int64)
+    far = np.ones(top.size, bool)
+    if near.size:
+        res = _half_search(img, p, top[near], left[near], cy, cx, _LOCAL)
+        dx, dy = res[4] // 2, res[5] // 2
+        ok = ((res[2] >= p.ncc_min) & ~res[3] & (np.abs(dx - cx) < _LOCAL)
+              & (np.abs(dy - cy) < _LOCAL) & (np.abs(dx - sdx[near]) <= radius)
+              & (np.abs(dy - sdy[near]) <= radius))
+        for a, r in zip(out, res):
+            a[near[ok]] = r[ok]
+        far[near[ok]] = False
+    far = np.flatnonzero(far)
+    if far.size:
+        res = _half_search(img, p, top[far], left[far], sdy[far], sdx[far], radius)
+        for a, r in zip(out, res):
+            a[far] = r
+    return tuple(out)
+
+
+_LOCAL = 2  # half-resolution px: the window of a seed searched around its neighbours' motion
+
+
+def _half_search(img: _Images, p: DicParams, top, left, sdy, sdx, radius):
+    """:func:`_coarse_search` over ``radius`` half-resolution px around (``sdx``, ``sdy``)."""
     pc = p.patch // 2
 
     def origin(corner, size):
@@ -312,9 +354,6 @@ def _coarse_search(img: _Images, p: DicParams, top, left, init):
         return np.clip(np.rint(c), 0, size - pc).astype(np.int64)
 
     h2, w2 = img.ref2.shape
-    sdy = np.rint(init[:, 1] / 2).astype(np.int64)
-    sdx = np.rint(init[:, 0] / 2).astype(np.int64)
-    radius = ceil(p.search / 2)
     dy, dx, peak, surf, border = zncc_search(img.ref2, img.dfm2, origin(top, h2),
                                              origin(left, w2), pc, radius, sdy, sdx)
     u, v = _subpixel_peak(surf, dy, dx, sdy, sdx, radius)
@@ -547,18 +586,31 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
             if img.coarse:  # half-resolution search of the seeds (or of every node)
                 step = params.seed_step if params.refine == "icgn" else 1
                 seed = ((idx // cols) % step == 0) & ((idx % cols) % step == 0)
-                seeds = idx[seed]
-
-                def search(b):
-                    check()
-                    return b, _coarse_search(img, params, top[b], left[b], init[b])
-
+                # The seeds on a grid twice as coarse search the whole range; the others first
+                # search a small window around their motion (see _coarse_search).
+                first = ((idx // cols) % (2 * step) == 0) & ((idx % cols) % (2 * step) == 0)
                 good = np.zeros(n, bool)
-                for b, (cu, cv, peak, _, cdx, cdy) in _map(pool, search, seeds, params.block):
-                    start[b, 0], start[b, 1] = cu, cv
-                    coarse[b, 0] = np.where(np.isfinite(cu), cdx, np.nan)
-                    coarse[b, 1] = np.where(np.isfinite(cu), cdy, np.nan)
-                    good[b] = peak >= params.ncc_min
+
+                def search(b, centre=None):
+                    check()
+                    return b, _coarse_search(img, params, top[b], left[b], init[b],
+                                             None if centre is None else centre[b])
+
+                def stage(seeds, centre=None):
+                    for b, (cu, cv, peak, _, cdx, cdy) in _map(
+                            pool, lambda b: search(b, centre), seeds, params.block):
+                        start[b, 0], start[b, 1] = cu, cv
+                        coarse[b, 0] = np.where(np.isfinite(cu), cdx, np.nan)
+                        coarse[b, 1] = np.where(np.isfinite(cu), cdy, np.nan)
+                        good[b] = peak >= params.ncc_min
+
+                stage(idx[first])
+                second = idx[seed & ~first]
+                if second.size:
+                    centre = np.full((n, 2), np.nan)
+                    centre[second] = _predict(second, rows, cols, 2 * step, start[:, 0],
+                                              start[:, 1], good)
+                    stage(second, centre)
                 report(15)
                 others = idx[~seed]
                 if others.size:
