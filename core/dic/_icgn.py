@@ -131,7 +131,7 @@ def reference_patches(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, top: np.n
 def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: np.ndarray,
                      patch: int, u0: np.ndarray, v0: np.ndarray, order: int = 5,
                      max_iter: int = 20, tol_px: float = 1e-4, max_step_px: float = 3.0,
-                     pad: int = 0, values: tuple | None = None):
+                     pad: int = 0, values: tuple | None = None, centred: bool = False):
     """Refine the displacement of a batch of nodes by IC-GN (translation).
 
     Parameters
@@ -139,7 +139,8 @@ def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: 
     kmat : ndarray (n, 4, P²) float32
         Per patch, in row-major pixel order: ones, the reference ``f`` at the patch pixels,
         and the derivatives ``∂f/∂x``, ``∂f/∂y`` of the reference's representation there (grey
-        levels per px) — see :func:`reference_patches`. Row 1 is centred in place.
+        levels per px) — see :func:`reference_patches`. Row 1 is centred in place (unless
+        ``centred``: then it already is).
     coef : ndarray (H, W)
         B-spline coefficients of the deformed image (any real dtype; with the B-spline
         approximation they are its pixels), extended by ``pad`` px on every side.
@@ -157,6 +158,8 @@ def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: 
         A node whose estimate moves farther than this from its start has diverged.
     pad : int
         Border added around ``coef``.
+    centred : bool
+        Row 1 of ``kmat`` already has a zero mean per patch.
     values : (ndarray, int, int), optional
         ``(band, row0, col0)``: the interpolant at the integer pixels of a band of the
         deformed image, ``band[r, c]`` at image pixel ``(row0 + r, col0 + c)``. Where the start
@@ -173,7 +176,8 @@ def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: 
     # Rows of K: 1, f − f̄, ∂f/∂x, ∂f/∂y. One batched product K·g per iteration gives every
     # sum the update needs (Σg, Σ(f − f̄)g, ΣJg); Σg² comes from one dot product.
     fz = kmat[:, 1]  # a view: centre the reference patches in place
-    fz -= fz.mean(axis=1, keepdims=True)
+    if not centred:
+        fz -= fz.mean(axis=1, keepdims=True)
     # Every sum the setup needs is in K·∂f/∂x, K·∂f/∂y and |f − f̄|² (batched BLAS products:
     # faster than einsum).
     kj = np.matmul(kmat, kmat[:, 2:4].transpose(0, 2, 1)).astype(np.float64)  # (n, 4, 2)

@@ -143,9 +143,9 @@ class _Images:
     """
 
     def __init__(self, ref: np.ndarray, dfm: np.ndarray, params: DicParams,
-                 means: tuple[float, float]):
-        import cv2
-
+                 means: tuple[float, float], prepared: tuple = (None, None)):
+        """``prepared``: what :func:`_prepare` made of ``ref`` and ``dfm`` as given (while the
+        files decoded), used where the images are used as given."""
         from ._interp import bspline
 
         order = self.order = params.interp_order
@@ -160,22 +160,23 @@ class _Images:
         elif ref.dtype != dfm.dtype:  # one 8-bit, one float: OpenCV wants one type
             ref, dfm = ref.astype(np.float32), dfm.astype(np.float32)
         self.ref, self.dfm = ref, dfm
-        self.coef = cv2.copyMakeBorder(dfm, pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
         taps = np.arange(-(order // 2), order // 2 + 1, dtype=np.float64)
         self.kb = bspline(taps, order).astype(np.float32)  # β at the integers
         self.kd = (-bspline(taps, order, 1)).astype(np.float32)  # d/dx as a correlation
         self.halo = order // 2
-        self.coarse = params.coarse_levels == 1 and params.patch // 2 >= 11
+        self.coarse = _coarse(params)
+        parts = [given[1] if given is not None and given[0] is used
+                 else _prepare(used, params, deformed)
+                 for used, given, deformed in ((ref, prepared[0], False),
+                                               (dfm, prepared[1], True))]
+        self.coef = parts[1]["coef"]
         if self.coarse:
-            h2, w2 = ref.shape[0] // 2, ref.shape[1] // 2
-            # exact 2×2 block means (rounded for 8-bit images: only the integer peak is used)
-            self.ref2, self.dfm2 = (cv2.resize(np.ascontiguousarray(a[:2 * h2, :2 * w2]),
-                                               (w2, h2), interpolation=cv2.INTER_AREA)
-                                    for a in (ref, dfm))
+            self.ref2, self.dfm2 = parts[0]["half"], parts[1]["half"]
 
     def reference(self, top: np.ndarray, left: np.ndarray, with_texture: bool = True):
         """``kmat`` (n, 4, P²) of the nodes' reference patches (see
-        :func:`._icgn.icgn_translation`) and the standard deviation of each patch's pixels.
+        :func:`._icgn.icgn_translation`; row 1 already centred) and the standard deviation of
+        each patch's pixels.
 
         The filters run on one band of image rows per distinct ``top`` (a grid row), over the
         columns its nodes cover plus the filter's halo, so nothing image-sized is allocated.
@@ -201,14 +202,19 @@ class _Images:
             for row, kx, ky in ((1, self.kb, self.kb), (2, self.kd, self.kb),
                                 (3, self.kb, self.kd)):
                 band = cv2.sepFilter2D(src, cv2.CV_32F, kx, ky, borderType=border)
+                # f is written centred: its patch means from column sums of the band
+                mean = (_box_sums(band[oy:oy + p], ox, p) / (p * p)).astype(np.float32) \
+                    if row == 1 else np.float32(0.0)
                 if run:
                     dst = kmat[k[0]:k[-1] + 1, row].reshape(k.size, p, p)
                     view = band[oy:oy + p, ox[0]:]
-                    dst[...] = as_strided(view, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
-                                                                 view.strides[0], 4))
+                    np.subtract(as_strided(view, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
+                                                                 view.strides[0], 4)),
+                                mean[:, None, None] if row == 1 else mean, out=dst)
                 else:
                     kmat[k, row] = sliding_window_view(band, (p, p))[oy, ox].reshape(k.size,
                                                                                      -1)
+                    kmat[k, row] -= mean[:, None] if row == 1 else mean
             if with_texture:  # of the pixels as given
                 std[k] = _box_std(self.ref[t:t + p, l0:l1], lk - l0, p)
         return kmat, std
@@ -234,19 +240,46 @@ class _Images:
         return band, y0 - pad, x0 - pad
 
 
+def _coarse(p: DicParams) -> bool:
+    """Whether the integer search runs on the half-resolution images."""
+    return p.coarse_levels == 1 and p.patch // 2 >= 11
+
+
+def _prepare(img: np.ndarray, params: DicParams, deformed: bool) -> dict:
+    """The image-wide arrays :class:`_Images` derives from one image: ``"half"``, its
+    half-resolution copy for the search (exact 2×2 block means, rounded for 8-bit images: only
+    the integer peak is used), and for the deformed image ``"coef"``, the image padded by the
+    interpolation's border (mirrored)."""
+    import cv2
+
+    out = {}
+    if _coarse(params):
+        h2, w2 = img.shape[0] // 2, img.shape[1] // 2
+        out["half"] = cv2.resize(np.ascontiguousarray(img[:2 * h2, :2 * w2]), (w2, h2),
+                                 interpolation=cv2.INTER_AREA)
+    if deformed:
+        pad = params.interp_order + 1
+        out["coef"] = cv2.copyMakeBorder(img, pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
+    return out
+
+
+def _box_sums(band: np.ndarray, cols: np.ndarray, p: int) -> np.ndarray:
+    """Sums (float64) of the ``p``-px squares of a band of ``p`` rows that start at the
+    columns ``cols``: column sums in the band's dtype, then running sums along the row."""
+    run = np.zeros(band.shape[1] + 1)
+    np.cumsum(np.ones(p, band.dtype) @ band, dtype=np.float64, out=run[1:])
+    return run[cols + p] - run[cols]
+
+
 def _box_std(band: np.ndarray, cols: np.ndarray, p: int) -> np.ndarray:
     """Standard deviation (float64) of the pixels of the ``p``-px squares of a band of ``p``
-    rows starting at the columns ``cols``: column sums (float32 for 8-bit pixels — exact while a
-    column's sum of squares stays below 2²⁴ —, else float64), then running sums over the columns."""
+    rows starting at the columns ``cols`` (:func:`_box_sums` of the pixels and their squares;
+    float32 column sums for 8-bit pixels — exact while a column's sum of squares stays below
+    2²⁴ —, else float64)."""
     dtype = np.float32 if band.dtype == np.uint8 and p * 255 ** 2 < 2 ** 24 else np.float64
     f = band.astype(dtype)
-    ones = np.ones(p, dtype)
-    sums = []
-    for a in (ones @ f, ones @ (f * f)):
-        run = np.zeros(a.size + 1)
-        np.cumsum(a, dtype=np.float64, out=run[1:])
-        sums.append(run[cols + p] - run[cols])
-    var = (sums[1] - sums[0] ** 2 / (p * p)) / (p * p)
+    s1, s2 = _box_sums(f, cols, p), _box_sums(f * f, cols, p)
+    var = (s2 - s1 ** 2 / (p * p)) / (p * p)
     return np.sqrt(np.maximum(var, 0.0))
 
 
@@ -267,7 +300,7 @@ def _centred(a: np.ndarray, mean: float, kernel) -> np.ndarray:
 def _refine(img: _Images, kmat, top, left, p: DicParams, u0, v0, iters, values=None):
     u, v, ncc, sigma, ok = icgn_translation(
         kmat, img.coef, top, left, p.patch, u0, v0, order=img.order, max_iter=iters,
-        tol_px=p.tol_px, pad=img.pad, values=values)
+        tol_px=p.tol_px, pad=img.pad, values=values, centred=True)
     return u, v, ncc, sigma * _sigma_inflation(p), ok
 
 
@@ -527,9 +560,10 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
                        is_cancelled, t0)
 
 
-def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0):
+def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0,
+                prepared=(None, None)):
     """:func:`match_grid` on grey images (uint8 or float32; ``scale``: 257 for 16-bit
-    sources)."""
+    sources; ``prepared``: see :class:`_Images`)."""
     if params is None:
         params = DicParams()
     if not isinstance(params, DicParams):
@@ -580,7 +614,7 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
     idx = np.flatnonzero(todo)
     if idx.size:
         with ThreadPoolExecutor(max_workers=params.n_workers) as pool:
-            img = _Images(ref, dfm, params, means)
+            img = _Images(ref, dfm, params, means, prepared)
             start = np.full((n, 2), np.nan)
             coarse = np.full((n, 2), np.nan)
             if img.coarse:  # half-resolution search of the seeds (or of every node)
@@ -809,15 +843,18 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
         names the file), and every error of :func:`match_grid`.
     """
     t0 = time.perf_counter()
+    if params is None:
+        params = DicParams()
     # Both photos (and the mask) are decoded at once, each in its own thread (OpenCV's
     # decoders release the GIL), straight into what the engine uses (8-bit grey as it is,
-    # anything else float32 grey).
+    # anything else float32 grey); each thread then makes what the engine derives from its
+    # image alone.
     with ThreadPoolExecutor(max_workers=3) as pool:
-        fut_ref = pool.submit(_load, ref_path, "reference")
-        fut_dfm = pool.submit(_load, def_path, "deformed")
+        fut_ref = pool.submit(_load, ref_path, "reference", params, False)
+        fut_dfm = pool.submit(_load, def_path, "deformed", params, True)
         fut_mask = pool.submit(read_image, mask_path, grey=False) if mask_path else None
-        ref, scale, ref_mean = fut_ref.result()
-        dfm, _, dfm_mean = fut_dfm.result()
+        ref, scale, ref_mean, ref_prep = fut_ref.result()
+        dfm, _, dfm_mean, dfm_prep = fut_dfm.result()
         m = fut_mask.result() if fut_mask is not None else None
     if ref.shape != dfm.shape:
         raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} px, "
@@ -829,9 +866,14 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
                              f"{ref.shape[1]}×{ref.shape[0]} px; draw the mask on the reference")
         mask = m > 0 if m.ndim == 2 else (m > 0).any(axis=2)
     return _match_grey(ref, dfm, scale, (ref_mean, dfm_mean), params, mask, initial, progress,
-                       is_cancelled, t0)
+                       is_cancelled, t0, (ref_prep, dfm_prep))
 
 
-def _load(path, name: str):
+def _load(path, name: str, params, deformed: bool):
+    """Decode one photo: (grey, scale, mean, prepared) — ``prepared`` (the image,
+    :func:`_prepare` of it) where the engine will use the image as it is, else None."""
     grey, scale = read_grey(path)
-    return grey, scale, _mean(grey, name)
+    mean = _mean(grey, name)
+    as_given = (isinstance(params, DicParams) and params.similarity == "ncc"
+                and _extra_sigma(params) == 0 and abs(mean) <= 1024 and grey.ndim == 2)
+    return grey, scale, mean, (grey, _prepare(grey, params, deformed)) if as_given else None

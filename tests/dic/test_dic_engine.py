@@ -34,6 +34,7 @@ def test_band_filters_equal_the_whole_image_filters(pair, order):
     whole = [sep_filter(ref.astype(np.float32), kx, ky)
              for kx, ky in ((img.kb, img.kb), (img.kd, img.kb), (img.kb, img.kd))]
     want = reference_patches(*whole, top, left, p)
+    want[:, 1] -= want[:, 1].mean(axis=1, keepdims=True)  # f comes centred
     # float32 rounding of the same 5-tap sums
     np.testing.assert_allclose(kmat, want, atol=1e-3, rtol=0)
     for i, (t, lf) in enumerate(zip(top, left)):
