@@ -214,7 +214,7 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
         if active.size == 0:
             break
         if it == 0 and first is not None:
-            g, ins = first[0][active], first[1][active]
+            g, ins = first if active.size == n else (first[0][active], first[1][active])
         else:
             g, ins = _sample(coef, top[active], left[active], u[active], v[active], patch,
                              order, pad)

@@ -263,22 +263,29 @@ def _prepare(img: np.ndarray, params: DicParams, deformed: bool) -> dict:
     return out
 
 
-def _box_sums(band: np.ndarray, cols: np.ndarray, p: int) -> np.ndarray:
+def _box_sums(band: np.ndarray, cols: np.ndarray, p: int, dtype=None) -> np.ndarray:
     """Sums (float64) of the ``p``-px squares of a band of ``p`` rows that start at the
-    columns ``cols``: column sums in the band's dtype, then running sums along the row."""
+    columns ``cols``: column sums (in ``dtype``, default the band's), then running sums along
+    the row. (Not a BLAS product with a row of ones: OpenBLAS would run it on its own threads,
+    which then spin.)"""
     run = np.zeros(band.shape[1] + 1)
-    np.cumsum(np.ones(p, band.dtype) @ band, dtype=np.float64, out=run[1:])
+    np.cumsum(np.add.reduce(band, axis=0, dtype=dtype), dtype=np.float64, out=run[1:])
     return run[cols + p] - run[cols]
 
 
 def _box_std(band: np.ndarray, cols: np.ndarray, p: int) -> np.ndarray:
     """Standard deviation (float64) of the pixels of the ``p``-px squares of a band of ``p``
-    rows starting at the columns ``cols`` (:func:`_box_sums` of the pixels and their squares;
-    float32 column sums for 8-bit pixels — exact while a column's sum of squares stays below
-    2²⁴ —, else float64)."""
-    dtype = np.float32 if band.dtype == np.uint8 and p * 255 ** 2 < 2 ** 24 else np.float64
-    f = band.astype(dtype)
-    s1, s2 = _box_sums(f, cols, p), _box_sums(f * f, cols, p)
+    rows starting at the columns ``cols``, from :func:`_box_sums` of the pixels and of their
+    squares (8-bit pixels: exact — uint32 column sums, and squares as float32 whose column
+    sums stay below 2²⁴ —; else float64)."""
+    import cv2
+
+    if band.dtype == np.uint8 and p * 255 ** 2 < 2 ** 24:
+        s1 = _box_sums(band, cols, p, np.uint32)
+        s2 = _box_sums(cv2.multiply(band, band, dtype=cv2.CV_32F), cols, p)
+    else:
+        f = band.astype(np.float64)
+        s1, s2 = _box_sums(f, cols, p), _box_sums(f * f, cols, p)
     var = (s2 - s1 ** 2 / (p * p)) / (p * p)
     return np.sqrt(np.maximum(var, 0.0))
 
