@@ -32,8 +32,25 @@ from ._interp import bspline_weights, tap_offsets
 __all__ = ["icgn_affine", "icgn_translation", "reference_patches"]
 
 
+def strided(a: np.ndarray, shape: tuple, strides: tuple, offset: int = 0) -> np.ndarray:
+    """A view of ``a`` with ``shape`` and byte ``strides``, starting ``offset`` bytes after
+    ``a``'s first element: ``as_strided`` without its bookkeeping (10 µs a call; the engine
+    makes a few per grid row). ``a`` is C-contiguous or a view into a C-contiguous array; the
+    caller keeps the view inside that memory."""
+    base = a if a.base is None else a.base
+    if not (isinstance(base, np.ndarray) and base.flags.c_contiguous):
+        return as_strided(a.reshape(-1)[offset // a.itemsize:], shape, strides)
+    start = a.__array_interface__["data"][0] - base.__array_interface__["data"][0] + offset
+    return np.ndarray(shape, a.dtype, base, start, strides)
+
+
 def _patches(img: np.ndarray, top: np.ndarray, left: np.ndarray, size: int) -> np.ndarray:
-    view = sliding_window_view(img, (size, size))
+    """Copies (n, size, size) of the windows at ``top``, ``left``."""
+    h, w = img.shape
+    if img.flags.c_contiguous:  # (sliding_window_view costs 0.1 ms per call)
+        view = strided(img, (h - size + 1, w - size + 1, size, size), img.strides * 2)
+    else:
+        view = sliding_window_view(img, (size, size))
     return view[top, left]
 
 
@@ -106,7 +123,7 @@ def _band(wk: np.ndarray, rows: int, cols: int, transpose: bool = False) -> np.n
         # Entry (i, i + k) is at flat offset i·(cols + 1) + k.
         out = np.zeros((n, rows, cols), np.float32)
         strides = (out.strides[0], (cols + 1) * e, e)
-    diag = as_strided(out, shape=(n, rows, taps), strides=strides)
+    diag = strided(out, (n, rows, taps), strides)
     diag[...] = wk[:, None, :]
     return out
 

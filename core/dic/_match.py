@@ -17,11 +17,11 @@ from math import ceil
 from typing import Callable, Union
 
 import numpy as np
-from numpy.lib.stride_tricks import as_strided, sliding_window_view
+from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import CancelledError, InputError
 from ..io.images import read_grey, read_image, to_grey
-from ._icgn import icgn_affine, icgn_translation
+from ._icgn import icgn_affine, icgn_translation, strided
 from ._interp import gauss_kernel, sep_filter
 from ._params import DicParams
 from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, OUTLIER, PERCENTILE, DicResult
@@ -207,10 +207,10 @@ class _Images:
                     if row == 1 else np.float32(0.0)
                 if run:
                     dst = kmat[k[0]:k[-1] + 1, row].reshape(k.size, p, p)
-                    view = band[oy:oy + p, ox[0]:]
-                    np.subtract(as_strided(view, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
-                                                                 view.strides[0], 4)),
-                                mean[:, None, None] if row == 1 else mean, out=dst)
+                    view = strided(band, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
+                                                          band.strides[0], 4),
+                                   int(oy) * band.strides[0] + int(ox[0]) * 4)
+                    np.subtract(view, mean[:, None, None] if row == 1 else mean, out=dst)
                 else:
                     kmat[k, row] = sliding_window_view(band, (p, p))[oy, ox].reshape(k.size,
                                                                                      -1)
