@@ -202,19 +202,28 @@ class _Images:
             for row, kx, ky in ((1, self.kb, self.kb), (2, self.kd, self.kb),
                                 (3, self.kb, self.kd)):
                 band = cv2.sepFilter2D(src, cv2.CV_32F, kx, ky, borderType=border)
-                # f is written centred: its patch means from column sums of the band
-                mean = (_box_sums(band[oy:oy + p], ox, p) / (p * p)).astype(np.float32) \
-                    if row == 1 else np.float32(0.0)
+                if row == 1:  # f is written centred: its patch means from column sums
+                    mean = (_box_sums(band[oy:oy + p], ox, p) / (p * p)).astype(np.float32)
+                    step = int(ox[1] - ox[0]) if run else 0
+                    if step >= p:  # patches side by side: remove each mean from its columns
+                        cols = np.zeros(band.shape[1], np.float32)
+                        strided(cols, (k.size, p), (step * 4, 4), int(ox[0]) * 4)[...] = \
+                            mean[:, None]
+                        band[oy:oy + p] -= cols
                 if run:
                     dst = kmat[k[0]:k[-1] + 1, row].reshape(k.size, p, p)
                     view = strided(band, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
                                                           band.strides[0], 4),
                                    int(oy) * band.strides[0] + int(ox[0]) * 4)
-                    np.subtract(view, mean[:, None, None] if row == 1 else mean, out=dst)
+                    if row == 1 and step < p:
+                        np.subtract(view, mean[:, None, None], out=dst)
+                    else:
+                        dst[...] = view
                 else:
                     kmat[k, row] = sliding_window_view(band, (p, p))[oy, ox].reshape(k.size,
                                                                                      -1)
-                    kmat[k, row] -= mean[:, None] if row == 1 else mean
+                    if row == 1:
+                        kmat[k, row] -= mean[:, None]
             if with_texture:  # of the pixels as given
                 std[k] = _box_std(self.ref[t:t + p, l0:l1], lk - l0, p)
         return kmat, std

@@ -28,8 +28,9 @@ def test_band_filters_equal_the_whole_image_filters(pair, order):
     ref, dfm = pair
     img = _Images(ref, dfm, DicParams(interp_order=order, smooth_sigma=0), (0.0, 0.0))
     p = img.patch
-    top = np.array([0, 0, 0, 37, 37, 110, 110])  # first rows, an inner band, the last rows
-    left = np.array([0, 40, 150, 3, 90, 0, 150])
+    # first rows, an inner band (side by side), overlapping patches, the last rows
+    top = np.array([0, 0, 0, 37, 37, 60, 60, 60, 110, 110])
+    left = np.array([0, 40, 150, 3, 90, 10, 30, 50, 0, 150])
     kmat, std = img.reference(top, left)
     whole = [sep_filter(ref.astype(np.float32), kx, ky)
              for kx, ky in ((img.kb, img.kb), (img.kd, img.kb), (img.kb, img.kd))]
