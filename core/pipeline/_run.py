@@ -635,13 +635,14 @@ class _SiteLock:
 
 
 def _clean_partial_files(site) -> None:
-    """Remove the temporary files a killed run left in ``SITE/cache`` (``.<name>.tmp…``);
-    only while this run holds the site's lock."""
-    cache = Path(site.root) / "cache"
-    if cache.is_dir():
-        for p in cache.rglob(".*.tmp*"):
-            if p.is_file():
-                p.unlink()
+    """Remove the temporary files a killed run left in ``SITE/cache`` and ``SITE/products``
+    (``.<name>.tmp…``, with SQLite's ``-journal`` of a half-written GeoPackage); only while
+    this run holds the site's lock."""
+    for folder in (Path(site.root) / "cache", Path(site.root) / "products"):
+        if folder.is_dir():
+            for p in folder.rglob(".*.tmp*"):
+                if p.is_file():
+                    p.unlink()
 
 
 def run_site(site, options: RunOptions | None = None, progress=None, is_cancelled=None,

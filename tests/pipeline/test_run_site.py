@@ -359,3 +359,24 @@ def test_compare_and_export_compare_read_the_store(site_copy, capsys, tmp_path):
     stats = json.loads(open(ex["compare_json"]).read())["idw"]["difference_statistics"]
     assert stats["n"] == int(both.sum())
     assert stats["mean_mm"] == pytest.approx(float(np.mean((mag - i)[both])), abs=1e-3)
+
+
+def test_a_run_removes_what_killed_runs_left_half_written(tmp_path):
+    """The temporary files of writers killed mid-way (cache and products, SQLite's journal
+    of a half-written GeoPackage) go; finished files stay."""
+    from types import SimpleNamespace
+
+    from diphorm.core.pipeline._run import _clean_partial_files
+
+    pair = tmp_path / "products" / "cam1" / "20231010_20231016"
+    (tmp_path / "cache" / "undistort").mkdir(parents=True)
+    pair.mkdir(parents=True)
+    partial = [tmp_path / "cache" / "undistort" / ".maps.tmp4242.npz",
+               pair / ".map_20231010_20231016.tmp22184.png",
+               pair / ".node_series_20231010_20231016.tmp27220.gpkg-journal"]
+    kept = [pair / "map_20231010_20231016.png", tmp_path / "cache" / "undistort" / "maps.npz"]
+    for p in partial + kept:
+        p.write_bytes(b"x")
+    _clean_partial_files(SimpleNamespace(root=tmp_path))
+    assert [p for p in partial if p.exists()] == []
+    assert all(p.exists() for p in kept)
