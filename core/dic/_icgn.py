@@ -32,8 +32,25 @@ from ._interp import bspline_weights, tap_offsets
 __all__ = ["icgn_affine", "icgn_translation", "reference_patches"]
 
 
+def strided(a: np.ndarray, shape: tuple, strides: tuple, offset: int = 0) -> np.ndarray:
+    """A view of ``a`` with ``shape`` and byte ``strides``, starting ``offset`` bytes after
+    ``a``'s first element: ``as_strided`` without its bookkeeping (10 µs a call; the engine
+    makes a few per grid row). ``a`` is C-contiguous or a view into a C-contiguous array; the
+    caller keeps the view inside that memory."""
+    base = a if a.base is None else a.base
+    if not (isinstance(base, np.ndarray) and base.flags.c_contiguous):
+        return as_strided(a.reshape(-1)[offset // a.itemsize:], shape, strides)
+    start = a.__array_interface__["data"][0] - base.__array_interface__["data"][0] + offset
+    return np.ndarray(shape, a.dtype, base, start, strides)
+
+
 def _patches(img: np.ndarray, top: np.ndarray, left: np.ndarray, size: int) -> np.ndarray:
-    view = sliding_window_view(img, (size, size))
+    """Copies (n, size, size) of the windows at ``top``, ``left``."""
+    h, w = img.shape
+    if img.flags.c_contiguous:  # (sliding_window_view costs 0.1 ms per call)
+        view = strided(img, (h - size + 1, w - size + 1, size, size), img.strides * 2)
+    else:
+        view = sliding_window_view(img, (size, size))
     return view[top, left]
 
 
@@ -62,9 +79,35 @@ def _sample(coef: np.ndarray, top: np.ndarray, left: np.ndarray, u: np.ndarray, 
     h, w = coef.shape
     inside = (oy >= 0) & (ox >= 0) & (oy + size <= h) & (ox + size <= w)
     win = _patches(coef, np.clip(oy, 0, h - size), np.clip(ox, 0, w - size), size)
-    # Both 1-D passes as batched products with banded matrices (BLAS; faster than shifted
-    # slices): g = Wy · win · Wxᵀ with Wy[i, i + k] = wy[k] (patch × size).
-    return _band(wy, patch, size) @ win @ _band(wx, patch, size, transpose=True), inside
+    return _separable(win.astype(np.float32, copy=False), wy, wx, patch), inside
+
+
+_BLOCK = 10  # rows (columns) of the patch per banded product: see _separable
+
+
+def _separable(win: np.ndarray, wy: np.ndarray, wx: np.ndarray, patch: int) -> np.ndarray:
+    """Both 1-D passes of the B-spline sampling of windows (n, S, S) float32, S = patch +
+    taps − 1: ``g = Wy · win · Wxᵀ`` (n, patch, patch) with ``Wy[i, i + k] = wy[k]``.
+
+    As batched products with banded matrices (BLAS; faster than shifted slices), cut into
+    blocks of ``_BLOCK`` output rows (then columns): a block reads only the ``_BLOCK + taps − 1``
+    window rows it needs, so the products skip most of the band's zeros (half the time of one
+    product with the whole ``patch × S`` band). Every block has the same banded matrix.
+    """
+    n, taps = wy.shape
+    size = patch + taps - 1
+    bs = min(_BLOCK, patch)
+    by = _band(wy, bs, bs + taps - 1)
+    bx = _band(wx, bs, bs + taps - 1, transpose=True)
+    g1 = np.empty((n, patch, size), np.float32)
+    for i in range(0, patch, bs):
+        r = min(bs, patch - i)
+        np.matmul(by[:, :r, :r + taps - 1], win[:, i:i + r + taps - 1], out=g1[:, i:i + r])
+    g = np.empty((n, patch, patch), np.float32)
+    for j in range(0, patch, bs):
+        r = min(bs, patch - j)
+        np.matmul(g1[:, :, j:j + r + taps - 1], bx[:, :r + taps - 1, :r], out=g[:, :, j:j + r])
+    return g
 
 
 def _band(wk: np.ndarray, rows: int, cols: int, transpose: bool = False) -> np.ndarray:
@@ -80,7 +123,7 @@ def _band(wk: np.ndarray, rows: int, cols: int, transpose: bool = False) -> np.n
         # Entry (i, i + k) is at flat offset i·(cols + 1) + k.
         out = np.zeros((n, rows, cols), np.float32)
         strides = (out.strides[0], (cols + 1) * e, e)
-    diag = as_strided(out, shape=(n, rows, taps), strides=strides)
+    diag = strided(out, (n, rows, taps), strides)
     diag[...] = wk[:, None, :]
     return out
 
@@ -105,7 +148,7 @@ def reference_patches(ref: np.ndarray, gx: np.ndarray, gy: np.ndarray, top: np.n
 def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: np.ndarray,
                      patch: int, u0: np.ndarray, v0: np.ndarray, order: int = 5,
                      max_iter: int = 20, tol_px: float = 1e-4, max_step_px: float = 3.0,
-                     pad: int = 0, values: tuple | None = None):
+                     pad: int = 0, values: tuple | None = None, centred: bool = False):
     """Refine the displacement of a batch of nodes by IC-GN (translation).
 
     Parameters
@@ -113,7 +156,8 @@ def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: 
     kmat : ndarray (n, 4, P²) float32
         Per patch, in row-major pixel order: ones, the reference ``f`` at the patch pixels,
         and the derivatives ``∂f/∂x``, ``∂f/∂y`` of the reference's representation there (grey
-        levels per px) — see :func:`reference_patches`. Row 1 is centred in place.
+        levels per px) — see :func:`reference_patches`. Row 1 is centred in place (unless
+        ``centred``: then it already is).
     coef : ndarray (H, W)
         B-spline coefficients of the deformed image (any real dtype; with the B-spline
         approximation they are its pixels), extended by ``pad`` px on every side.
@@ -131,6 +175,8 @@ def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: 
         A node whose estimate moves farther than this from its start has diverged.
     pad : int
         Border added around ``coef``.
+    centred : bool
+        Row 1 of ``kmat`` already has a zero mean per patch.
     values : (ndarray, int, int), optional
         ``(band, row0, col0)``: the interpolant at the integer pixels of a band of the
         deformed image, ``band[r, c]`` at image pixel ``(row0 + r, col0 + c)``. Where the start
@@ -147,7 +193,8 @@ def icgn_translation(kmat: np.ndarray, coef: np.ndarray, top: np.ndarray, left: 
     # Rows of K: 1, f − f̄, ∂f/∂x, ∂f/∂y. One batched product K·g per iteration gives every
     # sum the update needs (Σg, Σ(f − f̄)g, ΣJg); Σg² comes from one dot product.
     fz = kmat[:, 1]  # a view: centre the reference patches in place
-    fz -= fz.mean(axis=1, keepdims=True)
+    if not centred:
+        fz -= fz.mean(axis=1, keepdims=True)
     # Every sum the setup needs is in K·∂f/∂x, K·∂f/∂y and |f − f̄|² (batched BLAS products:
     # faster than einsum).
     kj = np.matmul(kmat, kmat[:, 2:4].transpose(0, 2, 1)).astype(np.float64)  # (n, 4, 2)
@@ -184,13 +231,17 @@ def _iterate_translation(kmat, fz, df, sj, sjf, ixx, ixy, iyy, solvable, coef, t
         if active.size == 0:
             break
         if it == 0 and first is not None:
-            g, ins = first[0][active], first[1][active]
+            g, ins = first if active.size == n else (first[0][active], first[1][active])
         else:
             g, ins = _sample(coef, top[active], left[active], u[active], v[active], patch,
                              order, pad)
         g = g.reshape(active.size, npx)
-        kact = kmat if active.size == n else kmat[active]  # avoid copying K while all iterate
-        sums = np.matmul(kact, g[:, :, None])[:, :, 0].astype(np.float64)
+        if active.size == n:
+            sums = np.matmul(kmat, g[:, :, None])[:, :, 0].astype(np.float64)
+        else:  # the active patches among zeros: cheaper than copying their rows of K
+            full = np.zeros((n, npx), np.float32)
+            full[active] = g
+            sums = np.matmul(kmat, full[:, :, None])[active, :, 0].astype(np.float64)
         sgg = _dots(g, g)
         gbar = sums[:, 0] / npx
         dg = np.sqrt(np.maximum(sgg - npx * gbar * gbar, 0.0))

@@ -17,11 +17,11 @@ from math import ceil
 from typing import Callable, Union
 
 import numpy as np
-from numpy.lib.stride_tricks import as_strided, sliding_window_view
+from numpy.lib.stride_tricks import sliding_window_view
 
 from ..errors import CancelledError, InputError
 from ..io.images import read_grey, read_image, to_grey
-from ._icgn import icgn_affine, icgn_translation
+from ._icgn import icgn_affine, icgn_translation, strided
 from ._interp import gauss_kernel, sep_filter
 from ._params import DicParams
 from ._result import EDGE, LOW_NCC, MASKED, NO_TEXTURE, OK, OUTLIER, PERCENTILE, DicResult
@@ -143,9 +143,9 @@ class _Images:
     """
 
     def __init__(self, ref: np.ndarray, dfm: np.ndarray, params: DicParams,
-                 means: tuple[float, float]):
-        import cv2
-
+                 means: tuple[float, float], prepared: tuple = (None, None)):
+        """``prepared``: what :func:`_prepare` made of ``ref`` and ``dfm`` as given (while the
+        files decoded), used where the images are used as given."""
         from ._interp import bspline
 
         order = self.order = params.interp_order
@@ -160,22 +160,23 @@ class _Images:
         elif ref.dtype != dfm.dtype:  # one 8-bit, one float: OpenCV wants one type
             ref, dfm = ref.astype(np.float32), dfm.astype(np.float32)
         self.ref, self.dfm = ref, dfm
-        self.coef = cv2.copyMakeBorder(dfm, pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
         taps = np.arange(-(order // 2), order // 2 + 1, dtype=np.float64)
         self.kb = bspline(taps, order).astype(np.float32)  # β at the integers
         self.kd = (-bspline(taps, order, 1)).astype(np.float32)  # d/dx as a correlation
         self.halo = order // 2
-        self.coarse = params.coarse_levels == 1 and params.patch // 2 >= 11
+        self.coarse = _coarse(params)
+        parts = [given[1] if given is not None and given[0] is used
+                 else _prepare(used, params, deformed)
+                 for used, given, deformed in ((ref, prepared[0], False),
+                                               (dfm, prepared[1], True))]
+        self.coef = parts[1]["coef"]
         if self.coarse:
-            h2, w2 = ref.shape[0] // 2, ref.shape[1] // 2
-            # exact 2×2 block means (rounded for 8-bit images: only the integer peak is used)
-            self.ref2, self.dfm2 = (cv2.resize(np.ascontiguousarray(a[:2 * h2, :2 * w2]),
-                                               (w2, h2), interpolation=cv2.INTER_AREA)
-                                    for a in (ref, dfm))
+            self.ref2, self.dfm2 = parts[0]["half"], parts[1]["half"]
 
     def reference(self, top: np.ndarray, left: np.ndarray, with_texture: bool = True):
         """``kmat`` (n, 4, P²) of the nodes' reference patches (see
-        :func:`._icgn.icgn_translation`) and the standard deviation of each patch's pixels.
+        :func:`._icgn.icgn_translation`; row 1 already centred) and the standard deviation of
+        each patch's pixels.
 
         The filters run on one band of image rows per distinct ``top`` (a grid row), over the
         columns its nodes cover plus the filter's halo, so nothing image-sized is allocated.
@@ -188,7 +189,7 @@ class _Images:
         kmat[:, 0] = 1.0
         std = np.empty(n)
         border = cv2.BORDER_REFLECT_101
-        for t in np.unique(top).tolist():
+        for t in sorted(set(top.tolist())):  # (np.unique would import numpy.ma)
             k = np.flatnonzero(top == t)
             lk = left[k]
             l0, l1 = int(lk.min()), int(lk.max()) + p
@@ -201,21 +202,30 @@ class _Images:
             for row, kx, ky in ((1, self.kb, self.kb), (2, self.kd, self.kb),
                                 (3, self.kb, self.kd)):
                 band = cv2.sepFilter2D(src, cv2.CV_32F, kx, ky, borderType=border)
+                if row == 1:  # f is written centred: its patch means from column sums
+                    mean = (_box_sums(band[oy:oy + p], ox, p) / (p * p)).astype(np.float32)
+                    step = int(ox[1] - ox[0]) if run else 0
+                    if step >= p:  # patches side by side: remove each mean from its columns
+                        cols = np.zeros(band.shape[1], np.float32)
+                        strided(cols, (k.size, p), (step * 4, 4), int(ox[0]) * 4)[...] = \
+                            mean[:, None]
+                        band[oy:oy + p] -= cols
                 if run:
                     dst = kmat[k[0]:k[-1] + 1, row].reshape(k.size, p, p)
-                    view = band[oy:oy + p, ox[0]:]
-                    dst[...] = as_strided(view, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
-                                                                 view.strides[0], 4))
+                    view = strided(band, (k.size, p, p), (int(ox[1] - ox[0]) * 4,
+                                                          band.strides[0], 4),
+                                   int(oy) * band.strides[0] + int(ox[0]) * 4)
+                    if row == 1 and step < p:
+                        np.subtract(view, mean[:, None, None], out=dst)
+                    else:
+                        dst[...] = view
                 else:
                     kmat[k, row] = sliding_window_view(band, (p, p))[oy, ox].reshape(k.size,
                                                                                      -1)
-            if with_texture:  # of the pixels as given: box sums of one band, float64
-                s1, s2 = cv2.integral2(np.ascontiguousarray(self.ref[t:t + p, l0:l1]),
-                                       sdepth=cv2.CV_64F, sqdepth=cv2.CV_64F)
-                c = lk - l0
-                box = [a[p, c + p] - a[0, c + p] - a[p, c] + a[0, c] for a in (s1, s2)]
-                var = (box[1] - box[0] ** 2 / (p * p)) / (p * p)
-                std[k] = np.sqrt(np.maximum(var, 0.0))
+                    if row == 1:
+                        kmat[k, row] -= mean[:, None]
+            if with_texture:  # of the pixels as given
+                std[k] = _box_std(self.ref[t:t + p, l0:l1], lk - l0, p)
         return kmat, std
 
 
@@ -239,6 +249,56 @@ class _Images:
         return band, y0 - pad, x0 - pad
 
 
+def _coarse(p: DicParams) -> bool:
+    """Whether the integer search runs on the half-resolution images."""
+    return p.coarse_levels == 1 and p.patch // 2 >= 11
+
+
+def _prepare(img: np.ndarray, params: DicParams, deformed: bool) -> dict:
+    """The image-wide arrays :class:`_Images` derives from one image: ``"half"``, its
+    half-resolution copy for the search (exact 2×2 block means, rounded for 8-bit images: only
+    the integer peak is used), and for the deformed image ``"coef"``, the image padded by the
+    interpolation's border (mirrored)."""
+    import cv2
+
+    out = {}
+    if _coarse(params):
+        h2, w2 = img.shape[0] // 2, img.shape[1] // 2
+        out["half"] = cv2.resize(np.ascontiguousarray(img[:2 * h2, :2 * w2]), (w2, h2),
+                                 interpolation=cv2.INTER_AREA)
+    if deformed:
+        pad = params.interp_order + 1
+        out["coef"] = cv2.copyMakeBorder(img, pad, pad, pad, pad, cv2.BORDER_REFLECT_101)
+    return out
+
+
+def _box_sums(band: np.ndarray, cols: np.ndarray, p: int, dtype=None) -> np.ndarray:
+    """Sums (float64) of the ``p``-px squares of a band of ``p`` rows that start at the
+    columns ``cols``: column sums (in ``dtype``, default the band's), then running sums along
+    the row. (Not a BLAS product with a row of ones: OpenBLAS would run it on its own threads,
+    which then spin.)"""
+    run = np.zeros(band.shape[1] + 1)
+    np.cumsum(np.add.reduce(band, axis=0, dtype=dtype), dtype=np.float64, out=run[1:])
+    return run[cols + p] - run[cols]
+
+
+def _box_std(band: np.ndarray, cols: np.ndarray, p: int) -> np.ndarray:
+    """Standard deviation (float64) of the pixels of the ``p``-px squares of a band of ``p``
+    rows starting at the columns ``cols``, from :func:`_box_sums` of the pixels and of their
+    squares (8-bit pixels: exact — uint32 column sums, and squares as float32 whose column
+    sums stay below 2²⁴ —; else float64)."""
+    import cv2
+
+    if band.dtype == np.uint8 and p * 255 ** 2 < 2 ** 24:
+        s1 = _box_sums(band, cols, p, np.uint32)
+        s2 = _box_sums(cv2.multiply(band, band, dtype=cv2.CV_32F), cols, p)
+    else:
+        f = band.astype(np.float64)
+        s1, s2 = _box_sums(f, cols, p), _box_sums(f * f, cols, p)
+    var = (s2 - s1 ** 2 / (p * p)) / (p * p)
+    return np.sqrt(np.maximum(var, 0.0))
+
+
 def _extra_sigma(p: DicParams) -> float:
     """σ (px) of the Gaussian added to the B-spline's own smoothing (0: none)."""
     own = np.sqrt((p.interp_order + 1) / 12.0)
@@ -256,7 +316,7 @@ def _centred(a: np.ndarray, mean: float, kernel) -> np.ndarray:
 def _refine(img: _Images, kmat, top, left, p: DicParams, u0, v0, iters, values=None):
     u, v, ncc, sigma, ok = icgn_translation(
         kmat, img.coef, top, left, p.patch, u0, v0, order=img.order, max_iter=iters,
-        tol_px=p.tol_px, pad=img.pad, values=values)
+        tol_px=p.tol_px, pad=img.pad, values=values, centred=True)
     return u, v, ncc, sigma * _sigma_inflation(p), ok
 
 
@@ -290,9 +350,51 @@ def _full_search(img: _Images, p: DicParams, top, left, radius, sdy, sdx):
     return u, v, np.isfinite(peak), border
 
 
-def _coarse_search(img: _Images, p: DicParams, top, left, init):
+def _coarse_search(img: _Images, p: DicParams, top, left, init, centre=None):
     """Search on the half-resolution images → full-resolution (u, v) parabola estimate, peak
-    NCC, at_border and the integer peak (2 dx, 2 dy); NaN/−inf where no shift was valid."""
+    NCC, at_border and the integer peak (2 dx, 2 dy); NaN/−inf where no shift was valid.
+
+    The whole range is ``init`` ± ``search``. With ``centre`` (n, 2) (full-resolution u, v;
+    NaN: none), a node is first searched only ±:data:`_LOCAL` half-resolution px around it,
+    and over the whole range where that does not confirm it: no centre, a peak below
+    ``ncc_min``, on the rim of the small window or outside the whole range, or a window cut by
+    the image border.
+    """
+    radius = ceil(p.search / 2)
+    sdy = np.rint(init[:, 1] / 2).astype(np.int64)
+    sdx = np.rint(init[:, 0] / 2).astype(np.int64)
+    if centre is None:
+        return _half_search(img, p, top, left, sdy, sdx, radius)
+    out = [np.full(top.size, np.nan), np.full(top.size, np.nan),
+           np.full(top.size, -np.inf), np.zeros(top.size, bool),
+           np.zeros(top.size, np.int64), np.zeros(top.size, np.int64)]
+    with np.errstate(invalid="ignore"):
+        near = np.flatnonzero(np.isfinite(centre).all(axis=1))
+        cy = np.rint(centre[near, 1] / 2).astype(np.int64)
+        cx = np.rint(centre[near, 0] / 2).astype(np.int64)
+    far = np.ones(top.size, bool)
+    if near.size:
+        res = _half_search(img, p, top[near], left[near], cy, cx, _LOCAL)
+        dx, dy = res[4] // 2, res[5] // 2
+        ok = ((res[2] >= p.ncc_min) & ~res[3] & (np.abs(dx - cx) < _LOCAL)
+              & (np.abs(dy - cy) < _LOCAL) & (np.abs(dx - sdx[near]) <= radius)
+              & (np.abs(dy - sdy[near]) <= radius))
+        for a, r in zip(out, res):
+            a[near[ok]] = r[ok]
+        far[near[ok]] = False
+    far = np.flatnonzero(far)
+    if far.size:
+        res = _half_search(img, p, top[far], left[far], sdy[far], sdx[far], radius)
+        for a, r in zip(out, res):
+            a[far] = r
+    return tuple(out)
+
+
+_LOCAL = 2  # half-resolution px: the window of a seed searched around its neighbours' motion
+
+
+def _half_search(img: _Images, p: DicParams, top, left, sdy, sdx, radius):
+    """:func:`_coarse_search` over ``radius`` half-resolution px around (``sdx``, ``sdy``)."""
     pc = p.patch // 2
 
     def origin(corner, size):
@@ -301,9 +403,6 @@ def _coarse_search(img: _Images, p: DicParams, top, left, init):
         return np.clip(np.rint(c), 0, size - pc).astype(np.int64)
 
     h2, w2 = img.ref2.shape
-    sdy = np.rint(init[:, 1] / 2).astype(np.int64)
-    sdx = np.rint(init[:, 0] / 2).astype(np.int64)
-    radius = ceil(p.search / 2)
     dy, dx, peak, surf, border = zncc_search(img.ref2, img.dfm2, origin(top, h2),
                                              origin(left, w2), pc, radius, sdy, sdx)
     u, v = _subpixel_peak(surf, dy, dx, sdy, sdx, radius)
@@ -477,9 +576,10 @@ def match_grid(reference: np.ndarray, deformed: np.ndarray, params: DicParams | 
                        is_cancelled, t0)
 
 
-def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0):
+def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_cancelled, t0,
+                prepared=(None, None)):
     """:func:`match_grid` on grey images (uint8 or float32; ``scale``: 257 for 16-bit
-    sources)."""
+    sources; ``prepared``: see :class:`_Images`)."""
     if params is None:
         params = DicParams()
     if not isinstance(params, DicParams):
@@ -530,24 +630,37 @@ def _match_grey(ref, dfm, scale, means, params, mask, initial, progress, is_canc
     idx = np.flatnonzero(todo)
     if idx.size:
         with ThreadPoolExecutor(max_workers=params.n_workers) as pool:
-            img = _Images(ref, dfm, params, means)
+            img = _Images(ref, dfm, params, means, prepared)
             start = np.full((n, 2), np.nan)
             coarse = np.full((n, 2), np.nan)
             if img.coarse:  # half-resolution search of the seeds (or of every node)
                 step = params.seed_step if params.refine == "icgn" else 1
                 seed = ((idx // cols) % step == 0) & ((idx % cols) % step == 0)
-                seeds = idx[seed]
-
-                def search(b):
-                    check()
-                    return b, _coarse_search(img, params, top[b], left[b], init[b])
-
+                # The seeds on a grid twice as coarse search the whole range; the others first
+                # search a small window around their motion (see _coarse_search).
+                first = ((idx // cols) % (2 * step) == 0) & ((idx % cols) % (2 * step) == 0)
                 good = np.zeros(n, bool)
-                for b, (cu, cv, peak, _, cdx, cdy) in _map(pool, search, seeds, params.block):
-                    start[b, 0], start[b, 1] = cu, cv
-                    coarse[b, 0] = np.where(np.isfinite(cu), cdx, np.nan)
-                    coarse[b, 1] = np.where(np.isfinite(cu), cdy, np.nan)
-                    good[b] = peak >= params.ncc_min
+
+                def search(b, centre=None):
+                    check()
+                    return b, _coarse_search(img, params, top[b], left[b], init[b],
+                                             None if centre is None else centre[b])
+
+                def stage(seeds, centre=None):
+                    for b, (cu, cv, peak, _, cdx, cdy) in _map(
+                            pool, lambda b: search(b, centre), seeds, params.block):
+                        start[b, 0], start[b, 1] = cu, cv
+                        coarse[b, 0] = np.where(np.isfinite(cu), cdx, np.nan)
+                        coarse[b, 1] = np.where(np.isfinite(cu), cdy, np.nan)
+                        good[b] = peak >= params.ncc_min
+
+                stage(idx[first])
+                second = idx[seed & ~first]
+                if second.size:
+                    centre = np.full((n, 2), np.nan)
+                    centre[second] = _predict(second, rows, cols, 2 * step, start[:, 0],
+                                              start[:, 1], good)
+                    stage(second, centre)
                 report(15)
                 others = idx[~seed]
                 if others.size:
@@ -746,15 +859,18 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
         names the file), and every error of :func:`match_grid`.
     """
     t0 = time.perf_counter()
+    if params is None:
+        params = DicParams()
     # Both photos (and the mask) are decoded at once, each in its own thread (OpenCV's
     # decoders release the GIL), straight into what the engine uses (8-bit grey as it is,
-    # anything else float32 grey).
+    # anything else float32 grey); each thread then makes what the engine derives from its
+    # image alone.
     with ThreadPoolExecutor(max_workers=3) as pool:
-        fut_ref = pool.submit(_load, ref_path, "reference")
-        fut_dfm = pool.submit(_load, def_path, "deformed")
+        fut_ref = pool.submit(_load, ref_path, "reference", params, False)
+        fut_dfm = pool.submit(_load, def_path, "deformed", params, True)
         fut_mask = pool.submit(read_image, mask_path, grey=False) if mask_path else None
-        ref, scale, ref_mean = fut_ref.result()
-        dfm, _, dfm_mean = fut_dfm.result()
+        ref, scale, ref_mean, ref_prep = fut_ref.result()
+        dfm, _, dfm_mean, dfm_prep = fut_dfm.result()
         m = fut_mask.result() if fut_mask is not None else None
     if ref.shape != dfm.shape:
         raise InputError(f"images differ in size: {ref_path} is {ref.shape[1]}×{ref.shape[0]} px, "
@@ -766,9 +882,14 @@ def match_files(ref_path, def_path, params: DicParams | None = None, mask_path=N
                              f"{ref.shape[1]}×{ref.shape[0]} px; draw the mask on the reference")
         mask = m > 0 if m.ndim == 2 else (m > 0).any(axis=2)
     return _match_grey(ref, dfm, scale, (ref_mean, dfm_mean), params, mask, initial, progress,
-                       is_cancelled, t0)
+                       is_cancelled, t0, (ref_prep, dfm_prep))
 
 
-def _load(path, name: str):
+def _load(path, name: str, params, deformed: bool):
+    """Decode one photo: (grey, scale, mean, prepared) — ``prepared`` (the image,
+    :func:`_prepare` of it) where the engine will use the image as it is, else None."""
     grey, scale = read_grey(path)
-    return grey, scale, _mean(grey, name)
+    mean = _mean(grey, name)
+    as_given = (isinstance(params, DicParams) and params.similarity == "ncc"
+                and _extra_sigma(params) == 0 and abs(mean) <= 1024 and grey.ndim == 2)
+    return grey, scale, mean, (grey, _prepare(grey, params, deformed)) if as_given else None
