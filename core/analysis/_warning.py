@@ -258,8 +258,6 @@ def fukuzono_forecast(t_days, disp_mm, window_days: float = 10.0, min_points: in
     within ``horizon_factor × window_days`` after the last sample (a constant velocity fits
     as well: the failure cannot be placed), or with fewer than ``min_points`` samples.
     """
-    from scipy.optimize import minimize_scalar
-
     t = np.asarray(t_days, np.float64)
     y = np.asarray(disp_mm, np.float64)
     ok = np.isfinite(t) & np.isfinite(y)
@@ -270,6 +268,10 @@ def fukuzono_forecast(t_days, disp_mm, window_days: float = 10.0, min_points: in
     t, y = t[sel], y[sel]
     if t.size < max(4, min_points):
         return None
+    # imported only when there is something to fit (scipy.optimize costs ~0.5 s to import:
+    # a daily run's early warning would pay it for every curve too short for a forecast)
+    from scipy.optimize import minimize_scalar
+
     t_last = float(t.max())
     span = max(float(t_last - t.min()), 1e-6)
     # candidate failure times from just after the last sample to the horizon, log-spaced

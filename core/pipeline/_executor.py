@@ -22,6 +22,7 @@ a new pool takes the units that were in flight, and that counts as their second 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -231,6 +232,19 @@ class UnitExecutor:
         # pure=False: a resubmitted unit is a new task, not the failed one looked up again
         self._pool = self._client.get_executor(pure=False)
         return self._pool
+
+    def warm(self, fn) -> None:
+        """Start the local pool's processes now and have each run ``fn()`` (imports), so that
+        their start overlaps what the run does before its first unit (ingest, rating,
+        selection). Nothing for a cluster or a ready executor (their workers are up), nor
+        for one worker (a thread of this process). ``fn``'s result and errors are ignored:
+        a unit that needs what it failed to import fails with its own error."""
+        if self.kind != "local" or self._given is not None or self.workers <= 1:
+            return
+        pool = self._start()
+        with contextlib.suppress(cf.process.BrokenProcessPool, RuntimeError):
+            for _ in range(self.workers):
+                pool.submit(fn)
 
     def _capacity(self) -> int:
         """How many units may be in flight: the workers' threads (a cluster's, counted now:

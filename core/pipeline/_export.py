@@ -33,26 +33,44 @@ EXPORTS = ("raster", "arrows", "series", "rois", "compare", "report")
 
 
 def _frames(store, camera):
+    """A camera's series and its nodes (on each node's current surface epoch) as frames."""
+    return _series_frame(store, camera), _node_frame(store, camera)
+
+
+def _series_frame(store, camera, node_ids=None):
+    """The series of a camera (of the nodes ``node_ids`` only, when given) as a frame."""
     import pandas as pd
 
     from ..store import _monitoring as ms
 
-    cols = ms.series_table(store, camera)
-    series = pd.DataFrame(cols)
+    series = pd.DataFrame(ms.series_table(store, camera, node_ids=node_ids))
     series["time_utc"] = pd.to_datetime(series["time_utc"], utc=True)
+    return series
+
+
+def _node_frame(store, camera):
+    """A camera's nodes on the surface epoch of their last series date: ``x, y, z, col,
+    row, theta_deg, gsd_m, node_id``."""
+    import pandas as pd
+
+    from ..store import _monitoring as ms
+
     current = ms.last_epoch_of_nodes(store, camera)
-    tables = {}
-    out = []
-    for node_id, epoch in sorted(current.items()):
-        if epoch not in tables:
-            tables[epoch] = ms.node_table(store, camera, epoch)
-        t = tables[epoch]
-        if node_id >= len(t["node_id"]):          # no node rows on that epoch
-            continue
-        out.append({k: t[k][node_id] for k in ("x", "y", "z", "col", "row", "theta_deg",
-                                                "gsd_m")} | {"node_id": node_id})
-    nodes = pd.DataFrame(out)
-    return series, nodes
+    names = ("x", "y", "z", "col", "row", "theta_deg", "gsd_m")
+    ids = np.array(sorted(current), dtype=np.int64)
+    if ids.size == 0:
+        return pd.DataFrame()
+    epochs = np.array([current[int(n)] for n in ids], dtype=object)
+    cols = {k: np.full(ids.size, np.nan) for k in names}
+    keep = np.zeros(ids.size, bool)
+    for epoch in dict.fromkeys(epochs.tolist()):
+        t = ms.node_table(store, camera, epoch)
+        # a node without a row on that epoch is left out
+        sel = (epochs == epoch) & (ids < len(t["node_id"]))
+        for k in names:
+            cols[k][sel] = t[k][ids[sel]]
+        keep |= sel
+    return pd.DataFrame({**{k: cols[k][keep] for k in names}, "node_id": ids[keep]})
 
 
 def _period_table(series, nodes, t_from, t_to):

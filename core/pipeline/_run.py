@@ -102,7 +102,8 @@ def run_settings(site) -> dict:
     return {"pairing": r.get("pairing", "network"), "k": int(r.get("k", 3)),
             "restart_m": float(r.get("restart_m", 0.25)), "workers": r.get("workers"),
             "weighting": r.get("weighting", "node"),
-            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX))}
+            "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX)),
+            "photo_cache": bool(r.get("photo_cache", True))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -216,18 +217,42 @@ def _control_pixels(site, dm, stable: np.ndarray) -> np.ndarray:
     return out
 
 
-def _run_masks(site, cam, camera, depth_maps, cache_dir):
+def _run_masks(site, cam, camera, depth_maps, cache_dir, need_images=None):
     """The masks a pair uses, per surface epoch, in the undistorted image.
 
     Without ``run.control_roi`` these are the site's own AOI and stable masks. With it, the
     stable ground inside the control ROI(s) is held out of the camera-motion fit and measured
     as nodes instead (the stable control zone of ``diphorm evaluate``): ``aoi ∪ control`` is
     correlated, ``stable − control`` stabilises. Written once into ``cache/masks/``.
+
+    ``need_images``: the epochs whose mask arrays the caller uses (default: all); for the
+    others, when the written files are there, only their paths are returned (the arrays
+    ``None``): reading the masks costs ~0.6 s at 18 MP, every run.
     """
     import cv2
 
     from ._unit import _mask
 
+    folder = Path(cache_dir) / "masks"
+    hashes = {k: _file_hash(cam.masks.get(k)) for k in ("aoi", "stable", "vegetation")}
+
+    def key_of(ep_id):
+        return _hash({**hashes, "epoch": ep_id, "control": site.run.get("control_roi"),
+                      # the folder's name (a hash of what built it), not its path: a site
+                      # moved to another folder keeps its masks
+                      "depth": Path(depth_maps[ep_id][1]).name})
+
+    names = ["aoi", "stable"] + (["vegetation"] if cam.masks.get("vegetation") else [])
+    out = {}
+    for ep_id in depth_maps:
+        paths = {n: folder / f"{cam.id}_{ep_id}_{n}_{key_of(ep_id)}.png" for n in names}
+        if (need_images is not None and ep_id not in need_images and cam.masks.get("stable")
+                and all(p.is_file() for p in paths.values())):
+            out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"],
+                          "vegetation": paths.get("vegetation"), "space": "undistorted",
+                          "aoi_img": None, "stable_img": None, "control_img": None}
+    if len(out) == len(depth_maps):
+        return out
     aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
     stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
     veg = _mask(cam.masks.get("vegetation"), cam.mask_space, camera, cache_dir)
@@ -235,13 +260,10 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
         # vegetation changes from photo to photo: its patches are the error budget's tail
         # (benchmarks/error_budget.py); the run does not correlate them
         aoi = aoi & ~veg
-    out = {}
-    folder = Path(cache_dir) / "masks"
     for ep_id, (dm, _) in depth_maps.items():
-        key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
-                     "stable": _file_hash(cam.masks.get("stable")),
-                     "vegetation": _file_hash(cam.masks.get("vegetation")), "epoch": ep_id,
-                     "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
+        if ep_id in out:
+            continue
+        key = key_of(ep_id)
         written = folder / f"{cam.id}_{ep_id}_stable_{key}.png"
         if stable is None:
             control = np.zeros((camera.height, camera.width), bool)
@@ -287,15 +309,16 @@ def _node_grid(cam, camera, dic, depth_maps, masks, store):
     x = np.tile(lefts, tops.size) + half
     ix, iy = np.floor(x + 0.5).astype(int), np.floor(y + 0.5).astype(int)
     for ep_id, (dm, _) in depth_maps.items():
+        if ms.has_nodes(store, cam.id, ep_id):
+            continue
         m = masks[ep_id]
         in_aoi = m["aoi_img"][iy, ix] if m["aoi_img"] is not None else np.ones(x.size, bool)
         anchor = m["stable_img"][iy, ix] if m["stable_img"] is not None else \
             np.zeros(x.size, bool)
         control = m["control_img"][iy, ix]
-        if not ms.has_nodes(store, cam.id, ep_id):
-            ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
-                           dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi,
-                           anchor, control)
+        ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
+                       dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi, anchor,
+                       control)
     return x, y
 
 
@@ -366,8 +389,13 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     if options.dry_run:
         return
 
-    masks = _run_masks(site, cam, camera, depth, cache_dir)
+    masks = _run_masks(site, cam, camera, depth, cache_dir,
+                       need_images={e for e in depth if not ms.has_nodes(store, cam_id, e)})
     _node_grid(cam, camera, dic, depth, masks, store)
+    kept = cache_dir / "photos" / cam_id if rs["photo_cache"] else None
+    # at most the photos the pairs in flight and the next ones use (a reprocessing of months
+    # keeps a few, not all; 72 MB each at 18 MP)
+    keep_n = (k if pairing == "network" else 1) + 1 + _n_workers(site, options)
     tasks = []
     for i, j in todo:
         ep = epochs[i].id
@@ -384,8 +412,11 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             mask_space=masks[ep]["space"], dic=dic,
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
             vegetation_sigma_px=rs["vegetation_sigma_px"],
-            stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
+            stabilise=dict(site.stabilise), cache_dir=str(cache_dir),
+            photo_cache=None if kept is None else str(kept), photo_cache_keep=keep_n))
     by_name = {p.image: p for p in photos}
+    # the node arrays of the pairs written here, for the series (not read back from the store)
+    known: dict = {}
     if tasks:
         from ._unit import clear_caches
 
@@ -394,11 +425,16 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             if units is None:
                 units = stack.enter_context(unit_executor(site, options))
             for n_done, res in enumerate(units.run(run_pair, tasks, is_cancelled), 1):
-                _record_pair(store, res, by_name, settings, cam_id, creport, report)
+                pid = _record_pair(store, res, by_name, settings, cam_id, creport, report)
+                arrays = None if pid is None else ms.pair_node_arrays(res.outcome)
+                if arrays is not None:
+                    known[pid] = arrays
                 if progress is not None:
                     progress(100.0 * n_done / len(tasks))
+        if kept is not None:
+            _keep_next_photos(kept, tasks, photos, pairing, k, epoch_starts)
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
-                  report)
+                  report, known)
     _drift(site, store, cam_id, photos, report)
     # collapse detection and the ROI levels follow each new series; done once per series (a
     # run killed before them does them next time)
@@ -414,8 +450,37 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         store.set_meta(f"warned:{cam_id}", series_key)
 
 
-def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None:
-    """One unit's end in the store (its outcome, failed ones included) and in the summary.
+def _keep_next_photos(folder, tasks, photos, pairing, k, epoch_starts) -> None:
+    """Leave in the prepared-photo folder only the photos the next photo's pairs use: the
+    last ``k`` (network), the last one (consecutive), the epoch's reference photo."""
+    from ._unit import _file_key, prepared_photo_name
+
+    if not Path(folder).is_dir() or not tasks:
+        return
+    if pairing == "network":
+        nxt = photos[-k:]
+    elif pairing == "reference":
+        nxt = [photos[max([0, *epoch_starts])]]
+    else:
+        nxt = photos[-1:]
+    t = tasks[-1]                # camera and vegetation settings are those of every task
+    cam_key = _file_key(t.camera_file)
+    veg = None
+    if t.vegetation_mask is not None and t.vegetation_sigma_px > 0:
+        veg = (_file_key(t.vegetation_mask), t.mask_space, t.vegetation_sigma_px)
+    wanted = set()
+    for p in nxt:
+        if Path(p.path).is_file():
+            wanted.add(prepared_photo_name(_file_key(str(p.path)), cam_key, veg))
+    for f in Path(folder).glob("*.npy"):
+        if f.name not in wanted:
+            with contextlib.suppress(OSError):
+                f.unlink()
+
+
+def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> int | None:
+    """One unit's end in the store (its outcome, failed ones included) and in the summary;
+    returns the pair's row id (None when nothing was written).
 
     A unit that failed twice (its worker died, or a bug) is not written: it is a failure of
     the run (``report.failed``, the store's ``run_events``), and the next run tries it again.
@@ -430,9 +495,9 @@ def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None
                               "reason": f"pair {t.ref_image} → {t.later_image} failed "
                                         f"{res.attempts} times: {res.reason} (tried again at "
                                         "the next run)"})
-        return
+        return None
     out = res.outcome
-    ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
+    pid = ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
                   utc_text(by_name[t.later_image].time_utc), settings[t.epoch], utc_text())
     report.pairs += 1
     creport["pairs_computed"] += 1
@@ -449,8 +514,10 @@ def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None
         if out.reason:
             report.warnings.append({"camera": cam_id, "warning": (
                 f"{t.ref_image} → {t.later_image}: {out.reason}")})
-        log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image, t.later_image,
-                 out.summary()["ok"], out.summary()["nodes"], out.seconds)
+        log.info("pair %s → %s: %d ok of %d nodes in %.1f s (CPU s: %s)", t.ref_image,
+                 t.later_image, out.summary()["ok"], out.summary()["nodes"], out.seconds,
+                 ", ".join(f"{k} {v:.2f}" for k, v in out.cpu.items()))
+    return pid
 
 
 def _drift(site, store, cam_id, photos, report) -> None:
@@ -484,8 +551,10 @@ def _drift(site, store, cam_id, photos, report) -> None:
 
 
 def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
-                  report):
-    """Solve the camera's network and rewrite its series when its pairs changed."""
+                  report, known=None):
+    """Solve the camera's network and rewrite its series when its pairs changed.
+
+    ``known``: ``{pair id: node arrays}`` of the pairs this run wrote (not read back)."""
     from ..store import _monitoring as ms
     from ..timeseries import solve_network
 
@@ -509,7 +578,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     n_nodes = len(xyz0)
     if n_nodes == 0:
         return
-    status, d, sig = ms.pair_arrays(store, ids, n_nodes)
+    status, d, sig = ms.pair_arrays(store, ids, n_nodes, known=known)
     valid = status == "ok"
     # a node whose ground moved with a new surface epoch restarts there (re-referenced)
     restart = np.zeros(n_nodes, dtype=np.int64)
@@ -538,7 +607,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
         st = np.where(~sol.measured, never,
                       np.where(sol.interpolated[ti], "interpolated", "ok")).tolist()
         ep = [epochs[ti].id if ti >= r or r == 0 else epochs[0].id for r in restart.tolist()]
-        cols = [_none_where_nan(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
+        cols = [ms.floats_or_none(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
                                              sol.sigma_mm[ti], vel[ti])]
         interp = sol.interpolated[ti].astype(int).tolist()
         start = (sol.start[ti] & (ti > 0)).astype(int).tolist()
@@ -549,14 +618,6 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     creport["series_rows"] = len(rows)
     creport["nodes_measured"] = int(sol.measured.sum())
     creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
-
-
-def _none_where_nan(a) -> list:
-    """Python floats, None where not finite (the store's NULL)."""
-    a = np.asarray(a, dtype=np.float64)
-    o = a.astype(object)
-    o[~np.isfinite(a)] = None
-    return o.tolist()
 
 
 def _never_status(status: np.ndarray) -> np.ndarray:
@@ -710,6 +771,12 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                 say("ingesting new photos")
                 ing = ingest_site(site, store, progress=stage(0, 10), is_cancelled=is_cancelled)
                 _record_ingest(ing, report)
+                if ing.new:
+                    # new photos mean new pairs: the worker processes start (and import) now,
+                    # while this process rates and selects
+                    from ._unit import warm_up
+
+                    units.warm(warm_up)
                 check()
                 say("rating photo quality")
                 rate_site(site, store, progress=stage(10, 20), is_cancelled=is_cancelled)

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["PairTask", "PairOutcome", "run_pair"]
+__all__ = ["PairTask", "PairOutcome", "run_pair", "warm_up"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,8 @@ class PairTask:
     cache_dir: str | None = None
     vegetation_mask: str | None = None   # same space as the other masks
     vegetation_sigma_px: float = 0.0     # > 0: vegetation pixels low-passed before correlation
+    photo_cache: str | None = None       # folder of the prepared photos kept between runs
+    photo_cache_keep: int = 0            # newest prepared photos kept there (0: no limit)
 
 
 @dataclass
@@ -61,6 +63,9 @@ class PairOutcome:
     sigma_mm: np.ndarray | None = None
     motion: dict | None = None
     seconds: float = 0.0
+    #: CPU seconds of the worker process per step: photos (decode, undistort, vegetation),
+    #: stabilise, correlate, project (the run's log shows them)
+    cpu: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
         if self.node_status is None:
@@ -108,10 +113,26 @@ def _cached_mask(key, space, camera_key, cache_dir):
 
 
 @lru_cache(maxsize=3)
-def _cached_photo(key, camera_key, cache_dir, vegetation=None):
+def _cached_photo(key, camera_key, cache_dir, vegetation=None, keep=None):
     """A photo decoded to grey and undistorted (cubic), its vegetation low-passed when
     ``vegetation = (mask key, mask space, σ px)``; once per worker: the pairs of a day share
-    their photos (a network pairs the new photo with the k previous ones)."""
+    their photos (a network pairs the new photo with the k previous ones).
+
+    ``keep = (folder, n)``: the prepared photo is also kept in ``folder`` (``.npy``, the same
+    float32 pixels), read from there when another worker or an earlier run prepared it, and
+    the folder holds at most its ``n`` newest (0: no limit): the next day's pairs use the
+    k previous photos again (~1 CPU-s each at 18 MP to prepare).
+    """
+    if keep is None:
+        img = _prepare_photo(key, camera_key, cache_dir, vegetation)
+    else:
+        folder, n = keep
+        img = _kept_photo(Path(folder), int(n), key, camera_key, cache_dir, vegetation)
+    img.flags.writeable = False
+    return img
+
+
+def _prepare_photo(key, camera_key, cache_dir, vegetation):
     from ..camera import Camera, undistort_image
     from ..io.images import read_image
 
@@ -121,8 +142,71 @@ def _cached_photo(key, camera_key, cache_dir, vegetation=None):
     if vegetation is not None:
         veg_key, space, sigma = vegetation
         img = soften_vegetation(img, _cached_mask(veg_key, space, camera_key, cache_dir), sigma)
-    img.flags.writeable = False
     return img
+
+
+def prepared_photo_name(key, camera_key, vegetation) -> str:
+    """The file name of a prepared photo: a hash of what makes its pixels — the photo's and
+    the camera's files (name, size, time), the vegetation mask's and σ, the resampling."""
+    import hashlib
+
+    def ident(k):
+        return None if k is None else (Path(k[0]).name, k[1], k[2])
+
+    what = (ident(key), ident(camera_key), "cubic",
+            None if vegetation is None else (ident(vegetation[0]), *vegetation[1:]))
+    return hashlib.sha256(repr(what).encode()).hexdigest()[:20] + ".npy"
+
+
+def _load_kept(path: Path):
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError):      # not there (yet), removed meanwhile, or unreadable
+        return None
+
+
+def _kept_photo(folder: Path, n: int, key, camera_key, cache_dir, vegetation):
+    import contextlib
+    import os
+
+    path = folder / prepared_photo_name(key, camera_key, vegetation)
+    img = _load_kept(path)
+    if img is not None:
+        return img
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = folder / f".{path.stem}.tmp.lock"
+    with open(lock, "a") as fh:
+        # one worker prepares it, another that needs it waits and reads it (where the
+        # platform or the file system has no lock, both prepare it: the same pixels)
+        with contextlib.suppress(ImportError, OSError):
+            import fcntl
+
+            fcntl.flock(fh, fcntl.LOCK_EX)
+        img = _load_kept(path)
+        if img is None:
+            img = _prepare_photo(key, camera_key, cache_dir, vegetation)
+            tmp = folder / f".{path.stem}.tmp{os.getpid()}.npy"
+            np.save(tmp, img, allow_pickle=False)
+            tmp.replace(path)          # complete or absent: a killed run leaves no half file
+            prune_kept_photos(folder, n)
+    with contextlib.suppress(OSError):
+        lock.unlink()
+    return img
+
+
+def prune_kept_photos(folder, n: int) -> None:
+    """Keep the ``n`` newest prepared photos of a folder (0: all)."""
+    import contextlib
+
+    if n <= 0:
+        return
+    files = []
+    for p in Path(folder).glob("*.npy"):
+        with contextlib.suppress(OSError):
+            files.append((p.stat().st_mtime_ns, p.name, p))
+    for *_, p in sorted(files, reverse=True)[n:]:
+        with contextlib.suppress(OSError):
+            p.unlink()
 
 
 def clear_caches() -> None:
@@ -157,6 +241,15 @@ def _motion_record(motion) -> dict:
             "warnings": list(d.get("warnings") or [])}
 
 
+def warm_up() -> None:
+    """Import what :func:`run_pair` needs (a new worker process's first second and more)."""
+    import cv2  # noqa: F401
+
+    from .. import dic, projection, stabilise  # noqa: F401
+    from ..camera import Camera  # noqa: F401
+    from ..io import depthmap_io, images  # noqa: F401
+
+
 def run_pair(task: PairTask) -> PairOutcome:
     """Compute one pair; every expected failure becomes a ``failed``/``rejected`` outcome.
 
@@ -170,6 +263,15 @@ def run_pair(task: PairTask) -> PairOutcome:
     from ..projection import project_nodes
 
     t0 = time.perf_counter()
+    cpu = {}
+    c0 = time.process_time()
+
+    def lap(name):
+        nonlocal c0
+        c1 = time.process_time()
+        cpu[name] = round(cpu.get(name, 0.0) + c1 - c0, 3)
+        c0 = c1
+
     try:
         camera = Camera.load(task.camera_file)
         cache = task.cache_dir
@@ -182,10 +284,12 @@ def run_pair(task: PairTask) -> PairOutcome:
         veg = None
         if task.vegetation_mask is not None and task.vegetation_sigma_px > 0:
             veg = (_file_key(task.vegetation_mask), task.mask_space, task.vegetation_sigma_px)
-        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache, veg)
-        later = _cached_photo(_file_key(task.later_path), cam_key, cache, veg)
+        keep = None if task.photo_cache is None else (task.photo_cache, task.photo_cache_keep)
+        ref = _cached_photo(_file_key(task.ref_path), cam_key, cache, veg, keep)
+        later = _cached_photo(_file_key(task.later_path), cam_key, cache, veg, keep)
         params = DicParams(**task.dic)
         aoi = mask(task.aoi_mask)
+        lap("photos")
         motion = None
         if task.stable_mask is not None:
             from ..stabilise import StabiliseParams, correlate_stabilised, stabilise_pair
@@ -196,20 +300,23 @@ def run_pair(task: PairTask) -> PairOutcome:
             sp = StabiliseParams.from_site(task.stabilise)
             stable = mask(task.stable_mask)
             cm = stabilise_pair(ref, later, camera, stable, sp, dic_params=params)
+            lap("stabilise")
             result = correlate_stabilised(ref, later, cm, params, mask=aoi)
             motion = _motion_record(cm)
         else:
             result = match_grid(ref, later, params, mask=aoi)
+        lap("correlate")
         depth = _depth_map(task.depth_dir)
         nodes = project_nodes(result, depth, theta_max_deg=task.theta_max_deg)
+        lap("project")
     except DiphormError as exc:
         return PairOutcome(task=task, status="failed", reason=str(exc).splitlines()[0],
-                           seconds=time.perf_counter() - t0)
+                           seconds=time.perf_counter() - t0, cpu=cpu)
     out = PairOutcome(
         task=task, status="done", u=nodes.u, v=nodes.v, ncc=nodes.ncc, sigma=nodes.sigma,
         node_status=np.asarray(nodes.status).astype(str),
         d_mm=np.column_stack([nodes.de_mm, nodes.dn_mm, nodes.dz_mm]),
-        sigma_mm=nodes.sigma_mm, motion=motion, seconds=time.perf_counter() - t0)
+        sigma_mm=nodes.sigma_mm, motion=motion, seconds=time.perf_counter() - t0, cpu=cpu)
     limit = float(task.stabilise.get("max_shift_px", 10.0))
     if motion is not None and (motion["shift_px"] or 0.0) > limit:
         # beyond the limit the pose of the calibration no longer holds: the pair is not used

@@ -45,16 +45,21 @@ def update_warnings(site, store, cam_id: str, report) -> None:
     from ..analysis import evaluate_roi_warning, nodes_in_rois, roi_curve
     from ..io.alerts import notify_alert
     from ..store import _monitoring as ms
-    from ._export import _frames, read_rois
+    from ._export import _node_frame, _series_frame, read_rois
 
     if not site.rois:
         return
     thresholds = warning_thresholds(site)
-    series, nodes = _frames(store, cam_id)
-    if series.empty or nodes.empty:
+    nodes = _node_frame(store, cam_id)
+    if nodes.empty:
         return
     rois, idf = read_rois(site)
     membership = nodes_in_rois(nodes, rois, id_field=idf)
+    # the series of the ROIs' nodes only (a curve is theirs alone): at 18 MP the ROIs hold a
+    # tenth of the ~44 000 nodes
+    series = _series_frame(store, cam_id, node_ids=np.unique(membership["node_id"]))
+    if series.empty:
+        return
     for rid in sorted(set(membership["roi"])):
         try:
             curve = roi_curve(series, membership, rid)
@@ -156,9 +161,9 @@ def detect_camera_collapses(site, store, cam_id: str, photos, report, last: int 
         return
     if not events:
         return
-    from ._export import _frames
+    from ._export import _node_frame
 
-    _, nodes = _frames(store, cam_id)
+    nodes = _node_frame(store, cam_id)
     for ev in events:
         ids = nodes_in_collapse(ev, nodes) if len(nodes) else np.zeros(0, int)
         d = ev.to_dict()

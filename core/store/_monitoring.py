@@ -123,6 +123,15 @@ def _f(a):
     return a if _np.isfinite(a) else None
 
 
+def floats_or_none(a) -> list:
+    """A column of Python floats, None where not finite (the store's NULL); what :func:`_f`
+    gives element by element, for a whole array at once."""
+    a = _np.asarray(a, dtype=_np.float64)
+    o = a.astype(object)
+    o[~_np.isfinite(a)] = None
+    return o.tolist()
+
+
 def done_pairs(store, camera: str, settings: str) -> dict:
     """``{(ref_image, later_image): (pair_id, status)}`` of a camera's computed pairs."""
     rows = store.query("SELECT id, ref_image, later_image, status FROM pairs WHERE camera = ? "
@@ -150,13 +159,16 @@ def write_pair(store, outcome, ref_time_utc: str, later_time_utc: str, settings:
              settings, outcome.status, outcome.reason or None, s["nodes"], s["ok"],
              s["median_ncc"], round(outcome.seconds, 3), computed_utc))
         if outcome.node_status is not None:
-            d = outcome.d_mm
+            # the rows built column by column (a pair at 18 MP has ~44 000 nodes)
+            d = _np.asarray(outcome.d_mm)
+            n = len(outcome.u)
+            fl = floats_or_none
             conn.executemany(
                 "INSERT INTO pair_nodes (pair_id, node_id, u_px, v_px, ncc, sigma_px, status, "
                 "de_mm, dn_mm, dz_mm, sigma_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                [(pid, i, _f(outcome.u[i]), _f(outcome.v[i]), _f(outcome.ncc[i]),
-                  _f(outcome.sigma[i]), str(outcome.node_status[i]), _f(d[i, 0]), _f(d[i, 1]),
-                  _f(d[i, 2]), _f(outcome.sigma_mm[i])) for i in range(len(outcome.u))])
+                zip([pid] * n, range(n), fl(outcome.u), fl(outcome.v), fl(outcome.ncc),
+                    fl(outcome.sigma), _np.asarray(outcome.node_status).astype(str).tolist(),
+                    fl(d[:, 0]), fl(d[:, 1]), fl(d[:, 2]), fl(outcome.sigma_mm)))
         m = outcome.motion
         if m is not None:
             conn.execute(
@@ -170,13 +182,37 @@ def write_pair(store, outcome, ref_time_utc: str, later_time_utc: str, settings:
     return pid
 
 
-def pair_arrays(store, pair_ids, n_nodes: int):
-    """Stacked node arrays of pairs: ``(status (P, N) str, d_mm (P, N, 3), sigma_mm (P, N))``."""
+def pair_node_arrays(outcome):
+    """``(status (n,) str, d_mm (n, 3), sigma_mm (n,))`` of one pair's outcome as
+    :func:`pair_arrays` reads back the rows :func:`write_pair` wrote (NaN where the store has
+    NULL), or None for an outcome without nodes."""
+    if outcome.node_status is None:
+        return None
+    d = _np.array(outcome.d_mm, dtype=_np.float64)
+    sig = _np.array(outcome.sigma_mm, dtype=_np.float64)
+    # ±inf is stored as NULL, read back as NaN
+    d[~_np.isfinite(d)] = _np.nan
+    sig[~_np.isfinite(sig)] = _np.nan
+    return _np.asarray(outcome.node_status).astype("U16"), d, sig
+
+
+def pair_arrays(store, pair_ids, n_nodes: int, known=None):
+    """Stacked node arrays of pairs: ``(status (P, N) str, d_mm (P, N, 3), sigma_mm (P, N))``.
+
+    ``known``: ``{pair id: (status, d_mm, sigma_mm)}`` of pairs at hand (those this run just
+    wrote, from :func:`pair_node_arrays`): not read back.
+    """
     P = len(pair_ids)
+    known = known or {}
     status = _np.full((P, n_nodes), "missing", dtype="U16")
     d = _np.full((P, n_nodes, 3), _np.nan)
     sig = _np.full((P, n_nodes), _np.nan)
     for k, pid in enumerate(pair_ids):
+        if pid in known:
+            st, dk, sk = known[pid]
+            n = min(len(st), n_nodes)
+            status[k, :n], d[k, :n], sig[k, :n] = st[:n], dk[:n], sk[:n]
+            continue
         rows = store.query("SELECT node_id, status, de_mm, dn_mm, dz_mm, sigma_mm FROM "
                            "pair_nodes WHERE pair_id = ? ORDER BY node_id", (pid,))
         if not rows:
@@ -310,17 +346,24 @@ def stored_selection(store):
     return sel, gaps
 
 
-def series_table(store, camera: str) -> dict:
+def series_table(store, camera: str, node_ids=None) -> dict:
     """A camera's series as columns (the node-series model of :mod:`diphorm.core.analysis`):
     ``node_id, camera, time_utc (ISO text), de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d,
     status, interpolated, epoch, restart`` (True on the date a node restarted with a new
-    surface epoch); plus ``theta_deg, gsd_m`` of the node on its epoch."""
+    surface epoch); plus ``theta_deg, gsd_m`` of the node on its epoch. ``node_ids``: only
+    these nodes (default: all)."""
+    where = ""
+    if node_ids is not None:
+        # integers written into the statement: no limit on the number of parameters
+        where = " AND s.node_id IN (" + ", ".join(
+            str(int(n)) for n in _np.asarray(node_ids).ravel()) + ")"
     rows = store.query(
         "SELECT s.node_id, s.camera, s.time_utc, s.de_mm, s.dn_mm, s.dz_mm, s.mag_mm, "
         "s.sigma_mm, s.vel_mm_d, s.status, s.interpolated, s.epoch, n.theta_deg, n.gsd_m, "
         "s.restart "
         "FROM series s LEFT JOIN nodes n ON n.camera = s.camera AND n.epoch = s.epoch AND "
-        "n.node_id = s.node_id WHERE s.camera = ? ORDER BY s.node_id, s.time_utc", (camera,))
+        "n.node_id = s.node_id WHERE s.camera = ?" + where + " ORDER BY s.node_id, s.time_utc",
+        (camera,))
     names = ("node_id", "camera", "time_utc", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm",
              "vel_mm_d", "status", "interpolated", "epoch", "theta_deg", "gsd_m", "restart")
     cols = {k: [r[i] for r in rows] for i, k in enumerate(names)}
