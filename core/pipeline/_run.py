@@ -453,7 +453,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
 def _keep_next_photos(folder, tasks, photos, pairing, k, epoch_starts) -> None:
     """Leave in the prepared-photo folder only the photos the next photo's pairs use: the
     last ``k`` (network), the last one (consecutive), the epoch's reference photo."""
-    from ._unit import _file_key, prepared_photo_name
+    from ._unit import _file_key, kept_photo_files, prepared_photo_name
 
     if not Path(folder).is_dir() or not tasks:
         return
@@ -472,7 +472,7 @@ def _keep_next_photos(folder, tasks, photos, pairing, k, epoch_starts) -> None:
     for p in nxt:
         if Path(p.path).is_file():
             wanted.add(prepared_photo_name(_file_key(str(p.path)), cam_key, veg))
-    for f in Path(folder).glob("*.npy"):
+    for f in kept_photo_files(folder):
         if f.name not in wanted:
             with contextlib.suppress(OSError):
                 f.unlink()

@@ -194,6 +194,11 @@ def _kept_photo(folder: Path, n: int, key, camera_key, cache_dir, vegetation):
     return img
 
 
+def kept_photo_files(folder) -> list:
+    """The prepared photos of a folder (not the temporary files being written there)."""
+    return [p for p in Path(folder).glob("*.npy") if not p.name.startswith(".")]
+
+
 def prune_kept_photos(folder, n: int) -> None:
     """Keep the ``n`` newest prepared photos of a folder (0: all)."""
     import contextlib
@@ -201,7 +206,7 @@ def prune_kept_photos(folder, n: int) -> None:
     if n <= 0:
         return
     files = []
-    for p in Path(folder).glob("*.npy"):
+    for p in kept_photo_files(folder):
         with contextlib.suppress(OSError):
             files.append((p.stat().st_mtime_ns, p.name, p))
     for *_, p in sorted(files, reverse=True)[n:]:

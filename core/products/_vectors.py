@@ -97,14 +97,15 @@ def node_series_frame(series, nodes, crs):
     """The node time series → GeoDataFrame (PointZ at the node's reference position, ``crs``),
     one row per node, camera and date; ``time_utc`` is a DateTime field."""
     import geopandas as gpd
-    from shapely.geometry import Point
 
     from ..analysis import as_series_frame
 
     t = _with_positions(as_series_frame(series), nodes)
     P = t[["x", "y", "z"]].to_numpy(np.float64)
     good = np.isfinite(P).all(axis=1)
-    geoms = [Point(*p) if g else None for p, g in zip(P, good)]
+    # the points made at once (one row per node and date: ~44 000 per date at 18 MP)
+    geoms = gpd.points_from_xy(P[:, 0], P[:, 1], P[:, 2])
+    geoms[~good] = None
     data = {f: (_utc_column(t[f]) if f == "time_utc" else
                 t[f].astype(np.int32).to_numpy() if f == "interpolated" else t[f].to_numpy())
             for f in SERIES_FIELDS}

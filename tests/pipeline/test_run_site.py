@@ -11,6 +11,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -60,8 +61,11 @@ def test_a_run_then_a_second_run_that_does_nothing(site_copy, capsys):
     assert (site_copy / "logs" / "run.log").is_file()
 
 
-def test_a_new_day_costs_one_day(site_copy, capsys):
-    """Photos of the last day arrive later: the second run computes only the new pairs."""
+def test_a_new_day_costs_one_day(site_copy, capsys, monkeypatch):
+    """Photos of the last day arrive later: the second run computes only the new pairs, and
+    prepares only the new photo (its partners' prepared pixels were kept by the first run)."""
+    from diphorm.core.pipeline import _unit
+
     incoming = site_copy / "incoming" / "cam1"
     later = sorted(incoming.glob("*.jpg"))[-2:]
     hold = site_copy.parent / "held"
@@ -70,11 +74,22 @@ def test_a_new_day_costs_one_day(site_copy, capsys):
         shutil.move(str(p), hold / p.name)
     _run_cli(site_copy, "--pairing", "network", "--k", "2")
     capsys.readouterr()
+    kept = site_copy / "cache" / "photos" / "cam1"
+    # the prepared photos the next day's pairs use (the last k = 2) are kept, no others
+    assert len(list(kept.glob("*.npy"))) == 2
     for p in hold.iterdir():
         shutil.move(str(p), incoming / p.name)
+    prepared = []
+    real = _unit._prepare_photo
+    monkeypatch.setattr(_unit, "_prepare_photo",
+                        lambda key, *a: prepared.append(key[0]) or real(key, *a))
     _run_cli(site_copy, "--pairing", "network", "--k", "2")
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert 1 <= s["pairs"] <= 2     # the new photo with its previous k = 2
+    # the new day's photo alone is decoded and undistorted: its partners were kept (one
+    # worker thread here: the units ran in this process)
+    assert len(prepared) == 1 and Path(prepared[0]).name in {p.name for p in later}, prepared
+    assert len(list(kept.glob("*.npy"))) == 2 and not list(kept.glob(".*"))
 
 
 def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
