@@ -8,6 +8,10 @@ scene, the weather and the geometry are the site's own. The site's first days ar
 ingestion and rating of the day's photos, the selection, the day's pairs (correlation at 18 MP,
 stabilisation, projection), the series update, and, separately, the products.
 
+The increment's stages (wall s between the lines of ``SITE/logs/run.log`` that start them) and
+the workers' CPU seconds per step (photos, stabilise, correlate, project; from the same log) are
+printed beside the whole: on a shared machine the CPU seconds are the figure to compare.
+
 Usage: python benchmarks/bench_daily_18mp.py [--site sample_project/site] [--work DIR]
        [--days 3] [--pairing network] [--workers 2]
 Prints a table; writes benchmarks/results/bench_daily_18mp.json.
@@ -91,6 +95,39 @@ def _run(site: Path, *extra) -> tuple[float, dict, float]:
     return wall, json.loads(out.stdout.strip().splitlines()[-1]), cpu
 
 
+#: (stage, the log line that starts it); a stage ends where the next one starts
+_STAGES = (("ingest", "ingesting new photos"), ("rate", "rating photo quality"),
+           ("select", "selecting the best photo of each day"), ("setup", ": pairs"),
+           ("pairs", "depth map "), ("series", ": time series"),
+           ("collapse detection", ": collapse detection"), ("early warning", ": early warning"),
+           ("end", "diphorm.run: run "))
+
+
+def _log_stages(site: Path) -> tuple[dict, dict]:
+    """The last run's stages from ``SITE/logs/run.log``: ``{stage: wall s}`` (between the
+    lines that start them) and ``{step: worker CPU s}`` summed over its pairs."""
+    import datetime as dt
+    import re
+
+    lines = (site / "logs" / "run.log").read_text(encoding="utf-8").splitlines()
+    start = max(i for i, ln in enumerate(lines) if "units of work" in ln)
+    seen, cpu = {}, {}
+    for ln in lines[start:]:
+        t = dt.datetime.strptime(ln[:23], "%Y-%m-%d %H:%M:%S,%f")
+        for name, text in _STAGES:
+            if text in ln and name not in seen:
+                seen[name] = t
+                break
+        m = re.search(r"\(CPU s: (.*)\)", ln)
+        if m:
+            for part in m.group(1).split(", "):
+                k, v = part.rsplit(" ", 1)
+                cpu[k] = round(cpu.get(k, 0.0) + float(v), 3)
+    names = [n for n, _ in _STAGES if n in seen]
+    wall = {a: round((seen[b] - seen[a]).total_seconds(), 2) for a, b in zip(names, names[1:])}
+    return wall, cpu
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--site", type=Path, default=HERE.parent / "sample_project" / "site")
@@ -112,20 +149,32 @@ def main(argv=None) -> int:
         dst = args.work / "incoming" / p.parent.name / p.name
         shutil.move(str(p), dst)
     wall, s, cpu = _run(args.work, *common, "--no-products")
+    load = os.getloadavg()[0]
     print(f"daily increment without products: {wall:.1f} s wall, {cpu:.1f} CPU-s, "
-          f"{s['pairs']} pair(s)")
+          f"{s['pairs']} pair(s), load average {load:.1f}")
+    stages, worker_cpu = _log_stages(args.work)
+    print("  stages (wall s, from the run's log): "
+          + ", ".join(f"{k} {v:.2f}" for k, v in stages.items()))
+    print("  the workers' CPU s over the pairs: "
+          + ", ".join(f"{k} {v:.2f}" for k, v in worker_cpu.items()))
     # the products of the whole record, as the run writes them after the series
     t1 = time.perf_counter()
+    c1 = os.times()
     out = subprocess.run([sys.executable, "-m", "diphorm.core.cli", "export", str(args.work),
                           "--json", "--quiet"], capture_output=True, text=True)
     wall_p = time.perf_counter() - t1
+    c2 = os.times()
+    cpu_p = (c2.children_user - c1.children_user) + (c2.children_system - c1.children_system)
     if out.returncode != 0:
         sys.stderr.write(out.stderr)
     result = {"image": f"{W} x {H}", "days_before": args.days, "pairing": args.pairing,
               "workers": args.workers, "increment_wall_s": round(wall, 2),
               "increment_cpu_s": round(cpu, 2), "increment_pairs": s["pairs"],
-              "products_wall_s": round(wall_p, 2), "load_avg_1min": os.getloadavg()[0]}
-    print(f"products (diphorm export): {wall_p:.1f} s")
+              "increment_stages_wall_s": stages, "increment_worker_cpu_s": worker_cpu,
+              "increment_load_avg_1min": load,
+              "products_wall_s": round(wall_p, 2), "products_cpu_s": round(cpu_p, 2),
+              "load_avg_1min": os.getloadavg()[0]}
+    print(f"products (diphorm export): {wall_p:.1f} s wall, {cpu_p:.1f} CPU-s")
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / "bench_daily_18mp.json").write_text(json.dumps(result, indent=2))
     return 0

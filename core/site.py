@@ -93,6 +93,7 @@ RUN_KEYS = {
     "weighting": ((str,), lambda v: v in ("node", "pair"), '"node" or "pair"'),
     "vegetation_sigma_px": ((int, float), lambda v: 0 <= v <= 50, "a number of px in [0, 50]"),
     "workers": _POS_INT,
+    "photo_cache": ((bool,), lambda v: True, "true or false"),
     "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
     "executor": ((str,), lambda v: v in ("local", "dask"), '"local" or "dask"'),

@@ -93,6 +93,7 @@ def test_good_site_loads(site_dir):
      "unsupported format"),
     (lambda s: s.replace('space = "undistorted"', 'space = "warped"'), "cameras[0].masks.space",
      "expected one of"),
+    (lambda s: s + '\n[run]\nphoto_cache = "yes"\n', "run.photo_cache", "expected true/false"),
 ])
 def test_bad_site_names_key_and_file(site_dir, edit, key, words):
     p = site_dir / "site.toml"

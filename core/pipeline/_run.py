@@ -433,6 +433,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
                     progress(100.0 * n_done / len(tasks))
         if kept is not None:
             _keep_next_photos(kept, tasks, photos, pairing, k, epoch_starts)
+    progress_text(f"{cam_id}: time series")
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report, known)
     _drift(site, store, cam_id, photos, report)
@@ -816,6 +817,7 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
             raise
         finally:
             report.seconds = time.perf_counter() - t_start
+            log.info("run %s: %s in %.1f s", run_id, outcome, report.seconds)
             if run_id is not None:
                 events = [(g["camera"], g.get("day"), "gap", g["reason"]) for g in report.gaps]
                 events += [(f.get("camera"), None, "failed", f["reason"]) for f in report.failed]
