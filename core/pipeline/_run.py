@@ -598,27 +598,120 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     sol = solve_network(t_days, used, d, sig, valid, restart=restart, weighting=rs["weighting"])
     vel = sol.velocity_mm_d(t_days)
     never = _never_status(status)
-    rows = []
-    nodes = list(range(n_nodes))
-    for ti, p in enumerate(photos):
-        # one date's rows built column by column (at 18 MP a date has ~11 000 nodes)
-        tu = p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    epoch_ids = list(dict.fromkeys(e.id for e in epochs))
+    vocab = sorted(set(never.tolist()) | {"ok", "interpolated"})
+    code = {v: i for i, v in enumerate(vocab)}
+    never_code = np.array([code[v] for v in never.tolist()], np.int8)
+    times = [p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+             for p in photos]
+    T = len(photos)
+    # the series as arrays: the 6 values, the epoch, status, interpolated and restart flags
+    vals = np.empty((T, n_nodes, 6))
+    flags = np.empty((T, n_nodes, 4), np.int8)
+    for ti in range(T):
         disp = sol.disp_mm[ti]
-        mag = np.linalg.norm(disp, axis=1)
-        st = np.where(~sol.measured, never,
-                      np.where(sol.interpolated[ti], "interpolated", "ok")).tolist()
-        ep = [epochs[ti].id if ti >= r or r == 0 else epochs[0].id for r in restart.tolist()]
-        cols = [ms.floats_or_none(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
-                                             sol.sigma_mm[ti], vel[ti])]
-        interp = sol.interpolated[ti].astype(int).tolist()
-        start = (sol.start[ti] & (ti > 0)).astype(int).tolist()
-        rows += zip([cam_id] * n_nodes, nodes, ep, [tu] * n_nodes, [p.day] * n_nodes, *cols,
-                    interp, start, st, [pairing] * n_nodes)
-    ms.write_series(store, cam_id, pairing, rows)
-    store.set_meta(meta_key, key)
-    creport["series_rows"] = len(rows)
+        vals[ti, :, :3] = disp
+        vals[ti, :, 3] = np.linalg.norm(disp, axis=1)
+        vals[ti, :, 4] = sol.sigma_mm[ti]
+        vals[ti, :, 5] = vel[ti]
+        # a node restarted at r is on its new epoch from r on, on the first before
+        on_new = (restart == 0) | (ti >= restart)
+        flags[ti, :, 0] = np.where(on_new, epoch_ids.index(epochs[ti].id),
+                                   epoch_ids.index(epochs[0].id))
+        flags[ti, :, 1] = np.where(~sol.measured, never_code,
+                                   np.where(sol.interpolated[ti], code["interpolated"],
+                                            code["ok"]))
+        flags[ti, :, 2] = sol.interpolated[ti]
+        flags[ti, :, 3] = sol.start[ti] & (ti > 0)
+    cache = Path(site.root) / "cache" / "series" / f"{cam_id}.npz"
+    before = _cached_series(cache, store.meta(meta_key), n_nodes, pairing)
+    inserts, updates, drop = [], [], None
+    if before is None:
+        changed = [np.ones(n_nodes, bool)] * T
+        is_new = [True] * T
+    else:
+        # what the store holds is the series cached here (same key): only the dates that are
+        # new and the rows the solve changed are written (a new day of the network changes
+        # its last dates; masked nodes and the record's start never change)
+        old_t = {t: i for i, t in enumerate(before["times"].tolist())}
+        drop = [t for t in old_t if t not in set(times)]
+        is_new = [t not in old_t for t in times]
+        changed = []
+        for ti, t in enumerate(times):
+            if is_new[ti]:
+                changed.append(np.ones(n_nodes, bool))
+                continue
+            oi = old_t[t]
+            v0, f0 = before["vals"][oi], before["flags"][oi].copy()
+            # the codes of the cached status and epoch names in this solve's vocabularies
+            f0[:, 1] = _recode(f0[:, 1], before["status_vocab"], vocab)
+            f0[:, 0] = _recode(f0[:, 0], before["epoch_vocab"], epoch_ids)
+            same = ((vals[ti] == v0) | (np.isnan(vals[ti]) & np.isnan(v0))).all(axis=1)
+            same &= (flags[ti] == f0).all(axis=1)
+            changed.append(~same)
+    for ti, p in enumerate(photos):
+        idx = np.flatnonzero(changed[ti])
+        if idx.size == 0:
+            continue
+        n = idx.size
+        cols = [ms.floats_or_none(vals[ti, idx, c]) for c in range(6)]
+        f = flags[ti, idx]
+        rows = zip([cam_id] * n, idx.tolist(), [epoch_ids[e] for e in f[:, 0].tolist()],
+                   [times[ti]] * n, [p.day] * n, *cols, f[:, 2].astype(int).tolist(),
+                   f[:, 3].astype(int).tolist(), [vocab[c] for c in f[:, 1].tolist()],
+                   [pairing] * n)
+        (inserts if is_new[ti] else updates).extend(rows)
+    ms.write_series(store, cam_id, pairing, inserts, meta=(meta_key, key), updates=updates,
+                    drop_times=drop)
+    _cache_series(cache, key, pairing, times, vals, flags, vocab, epoch_ids)
+    creport["series_rows"] = T * n_nodes
+    creport["series_rows_written"] = len(inserts) + len(updates)
     creport["nodes_measured"] = int(sol.measured.sum())
     creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
+
+
+def _recode(codes: np.ndarray, old_vocab, new_vocab) -> np.ndarray:
+    """Codes into ``old_vocab`` as codes into ``new_vocab`` (−1 for a name it lacks)."""
+    where = {v: i for i, v in enumerate(new_vocab)}
+    table = np.array([where.get(str(v), -1) for v in old_vocab] or [-1], np.int8)
+    return table[codes.astype(np.int64)]
+
+
+def _cached_series(path: Path, stored_key, n_nodes: int, pairing: str):
+    """The series the store holds, as :func:`_cache_series` kept it, or None when the file
+    is not of the store's series (another key: a run killed between the two writes, a store
+    copied in, another pairing) or cannot be read."""
+    if stored_key is None or not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            c = {k: z[k] for k in z.files}
+    except (OSError, ValueError, KeyError):
+        return None
+    if (str(c.get("key")) != stored_key or str(c.get("pairing")) != pairing
+            or c["vals"].shape[1:] != (n_nodes, 6)):
+        return None
+    return c
+
+
+def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids) -> None:
+    """Keep the series just written (after the store's commit: a kill before this leaves the
+    older file, whose key no longer matches, and the next run writes the whole series)."""
+    import os
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
+    try:
+        np.savez(tmp, key=np.array(key), pairing=np.array(pairing), times=np.array(times),
+                 vals=vals, flags=flags, status_vocab=np.array(vocab),
+                 epoch_vocab=np.array(epoch_ids))
+        tmp.replace(path)
+    except OSError as exc:        # the store is right; the next run rewrites it all
+        log.warning("series cache %s not written: %s", path, exc)
+        with contextlib.suppress(OSError):
+            path.unlink()
+        with contextlib.suppress(OSError):
+            tmp.unlink()
 
 
 def _never_status(status: np.ndarray) -> np.ndarray:

@@ -256,10 +256,28 @@ def node_positions(store, camera: str, epoch: str):
     return a[:, 1:4] if a.size else _np.zeros((0, 3))
 
 
-def write_series(store, camera: str, pairing: str, rows) -> None:
-    """Replace a camera's time series with ``rows`` (tuples in the ``series`` column order)."""
+def write_series(store, camera: str, pairing: str, rows, meta=None, updates=(),
+                 drop_times=None) -> None:
+    """Write a camera's time series in one transaction.
+
+    By default the series is replaced with ``rows`` (tuples in the ``series`` column order).
+    With ``drop_times`` (a list, possibly empty) it is changed in place instead: the rows of
+    those dates are deleted, each of ``updates`` (same tuples) replaces the row of its
+    ``(camera, node_id, time_utc)``, and ``rows`` are inserted — what a new day changes.
+    ``meta = (key, value)``: a ``diphorm_meta`` entry set in the same transaction (the key of
+    the series the rows are).
+    """
     with store.transaction() as conn:
-        conn.execute("DELETE FROM series WHERE camera = ?", (camera,))
+        if drop_times is None:
+            conn.execute("DELETE FROM series WHERE camera = ?", (camera,))
+        else:
+            conn.executemany("DELETE FROM series WHERE camera = ? AND time_utc = ?",
+                             [(camera, t) for t in drop_times])
+            conn.executemany(
+                "UPDATE series SET epoch = ?, day = ?, de_mm = ?, dn_mm = ?, dz_mm = ?, "
+                "mag_mm = ?, sigma_mm = ?, vel_mm_d = ?, interpolated = ?, restart = ?, "
+                "status = ?, pairing = ? WHERE camera = ? AND node_id = ? AND time_utc = ?",
+                ((*r[2:3], *r[4:], *r[0:2], r[3]) for r in updates))
         conn.executemany(
             "INSERT INTO series (camera, node_id, epoch, time_utc, day, de_mm, dn_mm, dz_mm, "
             "mag_mm, sigma_mm, vel_mm_d, interpolated, restart, status, pairing) VALUES "
@@ -271,6 +289,8 @@ def write_series(store, camera: str, pairing: str, rows) -> None:
                 conn.executemany(
                     "UPDATE series SET status = 'collapse' WHERE camera = ? AND node_id = ? "
                     "AND time_utc >= ?", [(camera, int(n), t_after) for n in nodes])
+        if meta is not None:
+            store.set_meta(*meta, conn=conn)
 
 
 def start_run(store, version: str, settings_hash: str, command: str, started_utc: str) -> int:

@@ -90,6 +90,20 @@ def test_a_new_day_costs_one_day(site_copy, capsys, monkeypatch):
     # worker thread here: the units ran in this process)
     assert len(prepared) == 1 and Path(prepared[0]).name in {p.name for p in later}, prepared
     assert len(list(kept.glob("*.npy"))) == 2 and not list(kept.glob(".*"))
+    # the series: the new date's rows and those the solve changed, not the whole record
+    c = s["cameras"]["cam1"]
+    assert 0 < c["series_rows_written"] < c["series_rows"], c
+    # … and the store holds what writing the whole series gives
+    incremental = canonical_store(site_copy / "diphorm.gpkg")
+    (site_copy / "cache" / "series" / "cam1.npz").unlink()
+    with sqlite3.connect(site_copy / "diphorm.gpkg") as conn:
+        conn.execute("DELETE FROM diphorm_meta WHERE key = 'series:cam1'")
+    conn.close()
+    _run_cli(site_copy, "--pairing", "network", "--k", "2")
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s["cameras"]["cam1"]["series_rows_written"] == c["series_rows"]
+    assert_same_record(canonical_store(site_copy / "diphorm.gpkg"), incremental,
+                       " written whole")
 
 
 def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
