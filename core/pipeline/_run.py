@@ -553,9 +553,13 @@ def _drift(site, store, cam_id, photos, report) -> None:
 
 def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
                   report, known=None):
-    """Solve the camera's network and rewrite its series when its pairs changed.
+    """Solve the camera's network and write its series when its pairs changed.
 
-    ``known``: ``{pair id: node arrays}`` of the pairs this run wrote (not read back)."""
+    The rows written are those of new dates and those the solve changed (a network's new day
+    moves its last dates, not the masked nodes nor the record's start), against the series
+    kept in ``cache/series/CAMERA.npz`` when that file is of the store's series; otherwise
+    the whole series. ``known``: ``{pair id: node arrays}`` of the pairs this run wrote (not
+    read back)."""
     from ..store import _monitoring as ms
     from ..timeseries import solve_network
 
