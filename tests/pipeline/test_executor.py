@@ -257,3 +257,35 @@ def test_dask_is_imported_only_when_chosen(monkeypatch):
     with pytest.raises(DependencyError, match=r'pip install "dask\[distributed\]" \(Debian: '
                                               r'apt install python3-distributed\)'):
         list(UnitExecutor("dask", 2).run(print, ["a unit"]))
+
+
+def _pid(_=None) -> int:
+    import os
+
+    return os.getpid()
+
+
+def test_warm_starts_the_local_workers_before_the_first_unit():
+    """``warm`` starts every process of the local pool at once (each runs the warm-up
+    function); the units then run on those processes. One worker (a thread of this process,
+    what QGIS uses) and a given executor are left alone."""
+    import concurrent.futures as cf
+    import os
+
+    from diphorm.core.pipeline._executor import UnitExecutor
+
+    with UnitExecutor("local", 2) as units:
+        units.warm(_pid)
+        pool = units._pool
+        assert isinstance(pool, cf.ProcessPoolExecutor) and len(pool._processes) == 2
+        started = set(pool._processes)
+        got = {r.outcome for r in units.run(_pid, [1, 2, 3, 4])}
+        assert got <= started and os.getpid() not in got
+    with UnitExecutor("local", 1) as one:
+        one.warm(_pid)
+        assert one._pool is None
+    given = cf.ThreadPoolExecutor(max_workers=1)
+    with UnitExecutor("local", 2, executor=given) as wrapped:
+        wrapped.warm(_pid)
+        assert wrapped._pool is given and given._work_queue.empty()
+    given.shutdown()
