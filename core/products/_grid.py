@@ -154,15 +154,11 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
         p = np.column_stack([x[good] - ox, y[good] - oy])
         v = vals[np.ix_(layers, np.flatnonzero(good))].T
         tree = cKDTree(p)
-        # only the cells within max_distance of a point get a value: the others are neither
-        # searched to the end nor interpolated (most of a map's cells lie far from the nodes)
-        dist, near = tree.query(q, distance_upper_bound=max_distance * (1 + 1e-9) + 1e-12)
-        close = dist <= max_distance
-        near = np.where(close, near, 0)
+        dist, near = tree.query(q)
         res = np.full((q.shape[0], len(layers)), np.nan)
-        if good.sum() >= 3 and close.any():
+        if good.sum() >= 3:
             try:
-                res[close] = LinearNDInterpolator(p, v)(q[close]).reshape(-1, len(layers))
+                res = LinearNDInterpolator(p, v)(q).reshape(q.shape[0], len(layers))
             except Exception:  # collinear points (scipy's QhullError): no triangles
                 pass
         # cells that contain a point (centre within half a cell diagonal) and lie outside
