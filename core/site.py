@@ -96,6 +96,7 @@ RUN_KEYS = {
     "shading_sigma_px": ((int, float), lambda v: 0 <= v <= 50, "a number of px in [0, 50]"),
     "transient_ncc_drop": ((int, float), lambda v: 0 <= v < 1, "an NCC margin in [0, 1)"),
     "workers": _POS_INT,
+    "photo_cache": ((bool,), lambda v: True, "true or false"),
     "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
     "executor": ((str,), lambda v: v in ("local", "dask"), '"local" or "dask"'),

@@ -114,7 +114,8 @@ def run_settings(site) -> dict:
             "vegetation_sigma_px": float(r.get("vegetation_sigma_px", VEGETATION_SIGMA_PX)),
             "vegetation": r.get("vegetation", VEGETATION),
             "shading_sigma_px": float(r.get("shading_sigma_px", SHADING_SIGMA_PX)),
-            "transient_ncc_drop": float(r.get("transient_ncc_drop", TRANSIENT_NCC_DROP))}
+            "transient_ncc_drop": float(r.get("transient_ncc_drop", TRANSIENT_NCC_DROP)),
+            "photo_cache": bool(r.get("photo_cache", True))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -234,18 +235,42 @@ def _control_pixels(site, dm, stable: np.ndarray) -> np.ndarray:
     return out
 
 
-def _run_masks(site, cam, camera, depth_maps, cache_dir):
+def _run_masks(site, cam, camera, depth_maps, cache_dir, need_images=None):
     """The masks a pair uses, per surface epoch, in the undistorted image.
 
     Without ``run.control_roi`` these are the site's own AOI and stable masks. With it, the
     stable ground inside the control ROI(s) is held out of the camera-motion fit and measured
     as nodes instead (the stable control zone of ``diphorm evaluate``): ``aoi ∪ control`` is
     correlated, ``stable − control`` stabilises. Written once into ``cache/masks/``.
+
+    ``need_images``: the epochs whose mask arrays the caller uses (default: all); for the
+    others, when the written files are there, only their paths are returned (the arrays
+    ``None``): reading the masks costs ~0.6 s at 18 MP, every run.
     """
     import cv2
 
     from ._unit import _mask
 
+    folder = Path(cache_dir) / "masks"
+    hashes = {k: _file_hash(cam.masks.get(k)) for k in ("aoi", "stable", "vegetation")}
+
+    def key_of(ep_id):
+        return _hash({**hashes, "epoch": ep_id, "control": site.run.get("control_roi"),
+                      # the folder's name (a hash of what built it), not its path: a site
+                      # moved to another folder keeps its masks
+                      "depth": Path(depth_maps[ep_id][1]).name})
+
+    names = ["aoi", "stable"] + (["vegetation"] if cam.masks.get("vegetation") else [])
+    out = {}
+    for ep_id in depth_maps:
+        paths = {n: folder / f"{cam.id}_{ep_id}_{n}_{key_of(ep_id)}.png" for n in names}
+        if (need_images is not None and ep_id not in need_images and cam.masks.get("stable")
+                and all(p.is_file() for p in paths.values())):
+            out[ep_id] = {"aoi": paths["aoi"], "stable": paths["stable"],
+                          "vegetation": paths.get("vegetation"), "space": "undistorted",
+                          "aoi_img": None, "stable_img": None, "control_img": None}
+    if len(out) == len(depth_maps):
+        return out
     aoi = _mask(cam.masks.get("aoi"), cam.mask_space, camera, cache_dir)
     stable = _mask(cam.masks.get("stable"), cam.mask_space, camera, cache_dir)
     veg = _mask(cam.masks.get("vegetation"), cam.mask_space, camera, cache_dir)
@@ -253,13 +278,10 @@ def _run_masks(site, cam, camera, depth_maps, cache_dir):
         # vegetation changes from photo to photo: its patches are the error budget's tail
         # (benchmarks/error_budget.py); the run does not correlate them
         aoi = aoi & ~veg
-    out = {}
-    folder = Path(cache_dir) / "masks"
     for ep_id, (dm, _) in depth_maps.items():
-        key = _hash({"aoi": _file_hash(cam.masks.get("aoi")),
-                     "stable": _file_hash(cam.masks.get("stable")),
-                     "vegetation": _file_hash(cam.masks.get("vegetation")), "epoch": ep_id,
-                     "control": site.run.get("control_roi"), "depth": str(depth_maps[ep_id][1])})
+        if ep_id in out:
+            continue
+        key = key_of(ep_id)
         written = folder / f"{cam.id}_{ep_id}_stable_{key}.png"
         if stable is None:
             control = np.zeros((camera.height, camera.width), bool)
@@ -305,15 +327,16 @@ def _node_grid(cam, camera, dic, depth_maps, masks, store):
     x = np.tile(lefts, tops.size) + half
     ix, iy = np.floor(x + 0.5).astype(int), np.floor(y + 0.5).astype(int)
     for ep_id, (dm, _) in depth_maps.items():
+        if ms.has_nodes(store, cam.id, ep_id):
+            continue
         m = masks[ep_id]
         in_aoi = m["aoi_img"][iy, ix] if m["aoi_img"] is not None else np.ones(x.size, bool)
         anchor = m["stable_img"][iy, ix] if m["stable_img"] is not None else \
             np.zeros(x.size, bool)
         control = m["control_img"][iy, ix]
-        if not ms.has_nodes(store, cam.id, ep_id):
-            ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
-                           dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi,
-                           anchor, control)
+        ms.write_nodes(store, cam.id, ep_id, x, y, dm.sample_xyz(x, y),
+                       dm.sample("theta_deg", x, y), dm.sample("gsd_m", x, y), in_aoi, anchor,
+                       control)
     return x, y
 
 
@@ -384,8 +407,13 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     if options.dry_run:
         return
 
-    masks = _run_masks(site, cam, camera, depth, cache_dir)
+    masks = _run_masks(site, cam, camera, depth, cache_dir,
+                       need_images={e for e in depth if not ms.has_nodes(store, cam_id, e)})
     _node_grid(cam, camera, dic, depth, masks, store)
+    kept = cache_dir / "photos" / cam_id if rs["photo_cache"] else None
+    # at most the photos the pairs in flight and the next ones use (a reprocessing of months
+    # keeps a few, not all; 72 MB each at 18 MP)
+    keep_n = (k if pairing == "network" else 1) + 1 + _n_workers(site, options)
     tasks = []
     for i, j in todo:
         ep = epochs[i].id
@@ -403,8 +431,11 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             theta_max_deg=float(site.projection.get("theta_max_deg", 70.0)),
             vegetation_sigma_px=rs["vegetation_sigma_px"], vegetation=rs["vegetation"],
             shading_sigma_px=rs["shading_sigma_px"],
-            stabilise=dict(site.stabilise), cache_dir=str(cache_dir)))
+            stabilise=dict(site.stabilise), cache_dir=str(cache_dir),
+            photo_cache=None if kept is None else str(kept), photo_cache_keep=keep_n))
     by_name = {p.image: p for p in photos}
+    # the node arrays of the pairs written here, for the series (not read back from the store)
+    known: dict = {}
     if tasks:
         from ._unit import clear_caches
 
@@ -413,11 +444,17 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             if units is None:
                 units = stack.enter_context(unit_executor(site, options))
             for n_done, res in enumerate(units.run(run_pair, tasks, is_cancelled), 1):
-                _record_pair(store, res, by_name, settings, cam_id, creport, report)
+                pid = _record_pair(store, res, by_name, settings, cam_id, creport, report)
+                arrays = None if pid is None else ms.pair_node_arrays(res.outcome)
+                if arrays is not None:
+                    known[pid] = arrays
                 if progress is not None:
                     progress(100.0 * n_done / len(tasks))
+        if kept is not None:
+            _keep_next_photos(kept, tasks, photos, pairing, k, epoch_starts)
+    progress_text(f"{cam_id}: time series")
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
-                  report)
+                  report, known)
     _drift(site, store, cam_id, photos, report)
     # collapse detection and the ROI levels follow each new series; done once per series (a
     # run killed before them does them next time)
@@ -433,8 +470,38 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
         store.set_meta(f"warned:{cam_id}", series_key)
 
 
-def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None:
-    """One unit's end in the store (its outcome, failed ones included) and in the summary.
+def _keep_next_photos(folder, tasks, photos, pairing, k, epoch_starts) -> None:
+    """Leave in the prepared-photo folder only the photos the next photo's pairs use: the
+    last ``k`` (network), the last one (consecutive), the epoch's reference photo."""
+    from ._unit import _file_key, kept_photo_files, prepared_photo_name
+
+    if not Path(folder).is_dir() or not tasks:
+        return
+    if pairing == "network":
+        nxt = photos[-k:]
+    elif pairing == "reference":
+        nxt = [photos[max([0, *epoch_starts])]]
+    else:
+        nxt = photos[-1:]
+    t = tasks[-1]                # camera and vegetation settings are those of every task
+    cam_key = _file_key(t.camera_file)
+    veg = None
+    if t.vegetation_mask is not None and t.vegetation_sigma_px > 0:
+        veg = (_file_key(t.vegetation_mask), t.mask_space, t.vegetation_sigma_px, t.vegetation)
+    wanted = set()
+    for p in nxt:
+        if Path(p.path).is_file():
+            wanted.add(prepared_photo_name(_file_key(str(p.path)), cam_key, veg,
+                                           t.shading_sigma_px))
+    for f in kept_photo_files(folder):
+        if f.name not in wanted:
+            with contextlib.suppress(OSError):
+                f.unlink()
+
+
+def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> int | None:
+    """One unit's end in the store (its outcome, failed ones included) and in the summary;
+    returns the pair's row id (None when nothing was written).
 
     A unit that failed twice (its worker died, or a bug) is not written: it is a failure of
     the run (``report.failed``, the store's ``run_events``), and the next run tries it again.
@@ -449,9 +516,9 @@ def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None
                               "reason": f"pair {t.ref_image} → {t.later_image} failed "
                                         f"{res.attempts} times: {res.reason} (tried again at "
                                         "the next run)"})
-        return
+        return None
     out = res.outcome
-    ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
+    pid = ms.write_pair(store, out, utc_text(by_name[t.ref_image].time_utc),
                   utc_text(by_name[t.later_image].time_utc), settings[t.epoch], utc_text())
     report.pairs += 1
     creport["pairs_computed"] += 1
@@ -468,8 +535,10 @@ def _record_pair(store, res, by_name, settings, cam_id, creport, report) -> None
         if out.reason:
             report.warnings.append({"camera": cam_id, "warning": (
                 f"{t.ref_image} → {t.later_image}: {out.reason}")})
-        log.info("pair %s → %s: %d ok of %d nodes in %.1f s", t.ref_image, t.later_image,
-                 out.summary()["ok"], out.summary()["nodes"], out.seconds)
+        log.info("pair %s → %s: %d ok of %d nodes in %.1f s (CPU s: %s)", t.ref_image,
+                 t.later_image, out.summary()["ok"], out.summary()["nodes"], out.seconds,
+                 ", ".join(f"{k} {v:.2f}" for k, v in out.cpu.items()))
+    return pid
 
 
 def _drift(site, store, cam_id, photos, report) -> None:
@@ -503,8 +572,14 @@ def _drift(site, store, cam_id, photos, report) -> None:
 
 
 def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
-                  report):
-    """Solve the camera's network and rewrite its series when its pairs changed."""
+                  report, known=None):
+    """Solve the camera's network and write its series when its pairs changed.
+
+    The rows written are those of new dates and those the solve changed (a network's new day
+    moves its last dates, not the masked nodes nor the record's start), against the series
+    kept in ``cache/series/CAMERA.npz`` when that file is of the store's series; otherwise
+    the whole series. ``known``: ``{pair id: node arrays}`` of the pairs this run wrote (not
+    read back)."""
     from ..store import _monitoring as ms
     from ..timeseries import TRANSIENT_LONGEST, solve_network, transient_changes
 
@@ -531,7 +606,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     n_nodes = len(xyz0)
     if n_nodes == 0:
         return
-    status, d, sig, ncc = ms.pair_arrays(store, ids, n_nodes, with_ncc=True)
+    status, d, sig, ncc = ms.pair_arrays(store, ids, n_nodes, with_ncc=True, known=known)
     valid = status == "ok"
     # a patch under snow (a fog patch…) on one photo alone: its pairs of that photo are left out
     transient = transient_changes(used, ncc, valid, len(photos), drop=rs["transient_ncc_drop"])
@@ -553,37 +628,122 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                         transient=transient)
     vel = sol.velocity_mm_d(t_days)
     never = _never_status(status)
-    rows = []
-    nodes = list(range(n_nodes))
-    for ti, p in enumerate(photos):
-        # one date's rows built column by column (at 18 MP a date has ~11 000 nodes)
-        tu = p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    epoch_ids = list(dict.fromkeys(e.id for e in epochs))
+    vocab = sorted(set(never.tolist()) | {"ok", "interpolated", "transient"})
+    code = {v: i for i, v in enumerate(vocab)}
+    never_code = np.array([code[v] for v in never.tolist()], np.int8)
+    times = [p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+             for p in photos]
+    T = len(photos)
+    # the series as arrays: the 6 values, the epoch, status, interpolated and restart flags
+    vals = np.empty((T, n_nodes, 6))
+    flags = np.empty((T, n_nodes, 4), np.int8)
+    for ti in range(T):
         disp = sol.disp_mm[ti]
-        mag = np.linalg.norm(disp, axis=1)
-        st = np.where(~sol.measured, never,
-                      np.where(transient[ti], "transient",
-                               np.where(sol.interpolated[ti], "interpolated", "ok"))).tolist()
-        ep = [epochs[ti].id if ti >= r or r == 0 else epochs[0].id for r in restart.tolist()]
-        cols = [_none_where_nan(c) for c in (disp[:, 0], disp[:, 1], disp[:, 2], mag,
-                                             sol.sigma_mm[ti], vel[ti])]
-        interp = sol.interpolated[ti].astype(int).tolist()
-        start = (sol.start[ti] & (ti > 0)).astype(int).tolist()
-        rows += zip([cam_id] * n_nodes, nodes, ep, [tu] * n_nodes, [p.day] * n_nodes, *cols,
-                    interp, start, st, [pairing] * n_nodes)
-    ms.write_series(store, cam_id, pairing, rows)
-    store.set_meta(meta_key, key)
-    creport["series_rows"] = len(rows)
+        vals[ti, :, :3] = disp
+        vals[ti, :, 3] = np.linalg.norm(disp, axis=1)
+        vals[ti, :, 4] = sol.sigma_mm[ti]
+        vals[ti, :, 5] = vel[ti]
+        # a node restarted at r is on its new epoch from r on, on the first before
+        on_new = (restart == 0) | (ti >= restart)
+        flags[ti, :, 0] = np.where(on_new, epoch_ids.index(epochs[ti].id),
+                                   epoch_ids.index(epochs[0].id))
+        flags[ti, :, 1] = np.where(~sol.measured, never_code,
+                                   np.where(transient[ti], code["transient"],
+                                            np.where(sol.interpolated[ti], code["interpolated"],
+                                                     code["ok"])))
+        flags[ti, :, 2] = sol.interpolated[ti]
+        flags[ti, :, 3] = sol.start[ti] & (ti > 0)
+    cache = Path(site.root) / "cache" / "series" / f"{cam_id}.npz"
+    before = _cached_series(cache, store.meta(meta_key), n_nodes, pairing)
+    inserts, updates, drop = [], [], None
+    if before is None:
+        changed = [np.ones(n_nodes, bool)] * T
+        is_new = [True] * T
+    else:
+        # what the store holds is the series cached here (same key): only the dates that are
+        # new and the rows the solve changed are written (a new day of the network changes
+        # its last dates; masked nodes and the record's start never change)
+        old_t = {t: i for i, t in enumerate(before["times"].tolist())}
+        drop = [t for t in old_t if t not in set(times)]
+        is_new = [t not in old_t for t in times]
+        changed = []
+        for ti, t in enumerate(times):
+            if is_new[ti]:
+                changed.append(np.ones(n_nodes, bool))
+                continue
+            oi = old_t[t]
+            v0, f0 = before["vals"][oi], before["flags"][oi].copy()
+            # the codes of the cached status and epoch names in this solve's vocabularies
+            f0[:, 1] = _recode(f0[:, 1], before["status_vocab"], vocab)
+            f0[:, 0] = _recode(f0[:, 0], before["epoch_vocab"], epoch_ids)
+            same = ((vals[ti] == v0) | (np.isnan(vals[ti]) & np.isnan(v0))).all(axis=1)
+            same &= (flags[ti] == f0).all(axis=1)
+            changed.append(~same)
+    for ti, p in enumerate(photos):
+        idx = np.flatnonzero(changed[ti])
+        if idx.size == 0:
+            continue
+        n = idx.size
+        cols = [ms.floats_or_none(vals[ti, idx, c]) for c in range(6)]
+        f = flags[ti, idx]
+        rows = zip([cam_id] * n, idx.tolist(), [epoch_ids[e] for e in f[:, 0].tolist()],
+                   [times[ti]] * n, [p.day] * n, *cols, f[:, 2].astype(int).tolist(),
+                   f[:, 3].astype(int).tolist(), [vocab[c] for c in f[:, 1].tolist()],
+                   [pairing] * n)
+        (inserts if is_new[ti] else updates).extend(rows)
+    ms.write_series(store, cam_id, pairing, inserts, meta=(meta_key, key), updates=updates,
+                    drop_times=drop)
+    _cache_series(cache, key, pairing, times, vals, flags, vocab, epoch_ids)
+    creport["series_rows"] = T * n_nodes
+    creport["series_rows_written"] = len(inserts) + len(updates)
     creport["nodes_measured"] = int(sol.measured.sum())
     creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
     creport["transient_cells"] = int((transient & sol.measured[None, :]).sum())
 
 
-def _none_where_nan(a) -> list:
-    """Python floats, None where not finite (the store's NULL)."""
-    a = np.asarray(a, dtype=np.float64)
-    o = a.astype(object)
-    o[~np.isfinite(a)] = None
-    return o.tolist()
+def _recode(codes: np.ndarray, old_vocab, new_vocab) -> np.ndarray:
+    """Codes into ``old_vocab`` as codes into ``new_vocab`` (−1 for a name it lacks)."""
+    where = {v: i for i, v in enumerate(new_vocab)}
+    table = np.array([where.get(str(v), -1) for v in old_vocab] or [-1], np.int8)
+    return table[codes.astype(np.int64)]
+
+
+def _cached_series(path: Path, stored_key, n_nodes: int, pairing: str):
+    """The series the store holds, as :func:`_cache_series` kept it, or None when the file
+    is not of the store's series (another key: a run killed between the two writes, a store
+    copied in, another pairing) or cannot be read."""
+    if stored_key is None or not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            c = {k: z[k] for k in z.files}
+    except (OSError, ValueError, KeyError):
+        return None
+    if (str(c.get("key")) != stored_key or str(c.get("pairing")) != pairing
+            or c["vals"].shape[1:] != (n_nodes, 6)):
+        return None
+    return c
+
+
+def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids) -> None:
+    """Keep the series just written (after the store's commit: a kill before this leaves the
+    older file, whose key no longer matches, and the next run writes the whole series)."""
+    import os
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
+    try:
+        np.savez(tmp, key=np.array(key), pairing=np.array(pairing), times=np.array(times),
+                 vals=vals, flags=flags, status_vocab=np.array(vocab),
+                 epoch_vocab=np.array(epoch_ids))
+        tmp.replace(path)
+    except OSError as exc:        # the store is right; the next run rewrites it all
+        log.warning("series cache %s not written: %s", path, exc)
+        with contextlib.suppress(OSError):
+            path.unlink()
+        with contextlib.suppress(OSError):
+            tmp.unlink()
 
 
 def _never_status(status: np.ndarray) -> np.ndarray:
@@ -738,6 +898,12 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                 say("ingesting new photos")
                 ing = ingest_site(site, store, progress=stage(0, 10), is_cancelled=is_cancelled)
                 _record_ingest(ing, report)
+                if ing.new:
+                    # new photos mean new pairs: the worker processes start (and import) now,
+                    # while this process rates and selects
+                    from ._unit import warm_up
+
+                    units.warm(warm_up)
                 check()
                 say("rating photo quality")
                 rate_site(site, store, progress=stage(10, 20), is_cancelled=is_cancelled)
@@ -777,6 +943,7 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
             raise
         finally:
             report.seconds = time.perf_counter() - t_start
+            log.info("run %s: %s in %.1f s", run_id, outcome, report.seconds)
             if run_id is not None:
                 events = [(g["camera"], g.get("day"), "gap", g["reason"]) for g in report.gaps]
                 events += [(f.get("camera"), None, "failed", f["reason"]) for f in report.failed]
