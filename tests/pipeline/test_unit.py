@@ -285,6 +285,30 @@ def test_a_kept_photo_has_the_same_pixels_and_is_prepared_once(tmp_path, monkeyp
     _unit.clear_caches()
 
 
+def test_a_kept_photo_is_the_one_of_its_preparation(tmp_path):
+    """The kept photo's name holds the vegetation's way and the shading removal's σ: a photo
+    kept with one preparation is never read for another (a site whose ``run.vegetation`` or
+    ``run.shading_sigma_px`` changed), and each kept photo equals its preparation in memory."""
+    photo, cam_file, veg_file = _photo_and_camera(tmp_path)
+    ck = _unit._file_key(cam_file)
+    key = _unit._file_key(photo)
+    folder = tmp_path / "kept"
+    preps = [((_unit._file_key(veg_file), "undistorted", 8.0, how), shade)
+             for how in ("fill", "lowpass") for shade in (0.0, 2.0)]
+    names = {_unit.prepared_photo_name(key, ck, veg, shade) for veg, shade in preps}
+    assert len(names) == 4
+    _unit.clear_caches()
+    imgs = []
+    for veg, shade in preps:
+        kept = _unit._cached_photo(key, ck, None, veg, (str(folder), 0), shade)
+        plain = _unit._prepare_photo(key, ck, None, veg, shade)
+        assert np.array_equal(kept, plain)
+        imgs.append(kept)
+    assert sorted(p.name for p in _unit.kept_photo_files(folder)) == sorted(names)
+    assert all(not np.array_equal(a, b) for i, a in enumerate(imgs) for b in imgs[i + 1:])
+    _unit.clear_caches()
+
+
 def test_kept_photos_are_pruned_to_the_newest_and_skip_files_being_written(tmp_path):
     folder = tmp_path / "kept"
     folder.mkdir()
