@@ -149,7 +149,7 @@ class _Images:
         from ._interp import bspline
 
         order = self.order = params.interp_order
-        pad = self.pad = order + 1
+        self.pad = order + 1
         self.patch = params.patch
         extra = _extra_sigma(params)
         if extra > 0 or max(abs(means[0]), abs(means[1])) > 1024:

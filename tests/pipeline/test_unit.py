@@ -12,8 +12,12 @@ import pytest
 from diphorm.core.dic import DicParams, match_grid
 from diphorm.core.dic._synthetic import fourier_shift, fractal_texture
 from diphorm.core.pipeline import _unit
-from diphorm.core.pipeline._unit import (fill_vegetation, remove_shading, replace_vegetation,
-                                         soften_vegetation)
+from diphorm.core.pipeline._unit import (
+    fill_vegetation,
+    remove_shading,
+    replace_vegetation,
+    soften_vegetation,
+)
 
 
 def _vegetated_pair():

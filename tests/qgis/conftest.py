@@ -30,6 +30,22 @@ for _p in ("/usr/share/qgis/python/plugins", "/usr/lib/qgis/python/plugins"):
         sys.path.append(_p)
 
 
+@pytest.fixture(scope="session")
+def ran_small_site(small_site, tmp_path_factory):
+    """The tiny site run once (consecutive pairs, products written), every day with a photo
+    usable (the rating rules are not under test here). Read it, or copy it before changing
+    it: the site project and the PostGIS layer tests share it."""
+    from diphorm.core.cli import main
+
+    site = tmp_path_factory.mktemp("ran_small") / "site"
+    shutil.copytree(small_site, site, ignore=shutil.ignore_patterns(
+        "diphorm.gpkg*", "cache", "logs", "images", "products"))
+    toml = site / "site.toml"
+    toml.write_text(toml.read_text().replace("min_rating = 3", "min_rating = 1"))
+    assert main(["run", str(site), "--quiet", "--workers", "1", "--pairing", "consecutive"]) == 0
+    return site
+
+
 @pytest.fixture
 def diphorm_provider(qgis_app, qgis_processing):
     """The ``diphorm`` provider, registered if it is not (test_plugin unloads it on purpose)."""

@@ -10,7 +10,6 @@ import zipfile
 import pytest
 from qgis.core import QgsApplication, QgsAuthMethodConfig, QgsProject, QgsWkbTypes
 
-from diphorm.core.cli import main
 from diphorm.core.site import load_site
 from diphorm.core.store import Store, copy_store
 
@@ -18,15 +17,13 @@ SCHEMA = "qgis_site"
 
 
 @pytest.fixture(scope="module")
-def pg_site(small_site, postgis_server, tmp_path_factory):
-    """A run of the tiny site (GeoPackage), its record copied into PostGIS, then the GeoPackage
-    removed and ``[store]`` pointed at the copy: every layer below can only come from PostGIS."""
+def pg_site(ran_small_site, postgis_server, tmp_path_factory):
+    """A copy of the run tiny site (GeoPackage), its record copied into PostGIS, then the
+    GeoPackage removed and ``[store]`` pointed at the copy: every layer below can only come
+    from PostGIS."""
     site = tmp_path_factory.mktemp("pg_layers") / "site"
-    shutil.copytree(small_site, site, ignore=shutil.ignore_patterns(
-        "diphorm.gpkg*", "cache", "logs", "images", "products"))
+    shutil.copytree(ran_small_site, site)
     toml = site / "site.toml"
-    toml.write_text(toml.read_text().replace("min_rating = 3", "min_rating = 1"))
-    assert main(["run", str(site), "--quiet", "--workers", "1", "--pairing", "consecutive"]) == 0
     crs = load_site(site).crs
     with Store.open(site / "diphorm.gpkg", create=False) as a, \
             Store.open_postgis(postgis_server.url, SCHEMA, crs=crs) as pg:

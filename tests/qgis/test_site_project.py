@@ -11,18 +11,10 @@ from osgeo import gdal
 from qgis.core import QgsApplication, QgsMapRendererParallelJob, QgsMapSettings, QgsProject
 from qgis.PyQt.QtCore import QCoreApplication, QSize
 
-from diphorm.core.cli import main
-
 
 @pytest.fixture(scope="module")
-def run_site_dir(small_site, tmp_path_factory):
-    site = tmp_path_factory.mktemp("project") / "site"
-    shutil.copytree(small_site, site, ignore=shutil.ignore_patterns(
-        "diphorm.gpkg*", "cache", "logs", "images", "products"))
-    toml = site / "site.toml"
-    toml.write_text(toml.read_text().replace("min_rating = 3", "min_rating = 1"))
-    assert main(["run", str(site), "--quiet", "--workers", "1", "--pairing", "consecutive"]) == 0
-    return site
+def run_site_dir(ran_small_site):
+    return ran_small_site
 
 
 def _render(project, every_layer=False, size=(300, 200)):
