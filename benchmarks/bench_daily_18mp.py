@@ -48,8 +48,8 @@ def _set_spacing(site: Path, spacing: int) -> None:
         text += f"\n[dic]\nspacing = {spacing}\n"
     else:
         table = m.group(0)
-        new = re.sub(r"^spacing\s*=.*$", f"spacing = {spacing}", table, flags=re.M)
-        if new == table:
+        new, count = re.subn(r"^spacing\s*=.*$", f"spacing = {spacing}", table, flags=re.M)
+        if count == 0:
             new = table.replace("[dic]\n", f"[dic]\nspacing = {spacing}\n", 1)
         text = text[:m.start()] + new + text[m.end():]
     f.write_text(text, encoding="utf-8")
