@@ -162,6 +162,47 @@ def _kept_mask(folder: Path, key, space, camera_key, cache_dir):
     return m
 
 
+@lru_cache(maxsize=2)
+def _cached_fill_plan(key, space, camera_key, cache_dir, sigma_px):
+    """The vegetation fill's :func:`fill_plan` of a mask and σ, made once per worker; with a
+    cache folder also kept there (``masks/arrays/fill_….npz``): making it costs ~0.25 CPU-s at
+    18 MP, about what it saves on the photo, and a daily run prepares one new photo per
+    worker."""
+    import contextlib
+    import hashlib
+    import zipfile
+
+    from ..io.kept import keep_arrays
+
+    mask = _cached_mask(key, space, camera_key, cache_dir)
+    if cache_dir is None:
+        return fill_plan(mask, sigma_px)
+    folder = Path(cache_dir) / "masks" / "arrays"
+    name = hashlib.sha256(repr((kept_mask_name(key, space, camera_key), float(sigma_px),
+                                "fill plan 1")).encode()).hexdigest()[:20]
+    path = folder / f"fill_{name}.npz"
+    with contextlib.suppress(OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        with np.load(path, allow_pickle=False) as z:
+            head = z["head"]
+            levels = [(z[f"idx{i}"], z[f"den{i}"]) for i in range(int(head[3]))]
+            plan = {"shape": (int(head[0]), int(head[1])), "halvings": int(head[2]),
+                    "sigma_px": float(z["sigmas"][0]), "sigma": float(z["sigmas"][1]),
+                    "levels": levels, "rest": z["rest"]}
+        if plan["shape"] == mask.shape and plan["sigma_px"] == float(sigma_px):
+            return plan
+    plan = fill_plan(mask, sigma_px)
+    small = np.int32 if mask.size < 2 ** 31 else np.int64
+    arrays = {f"idx{i}": idx.astype(small) for i, (idx, _) in enumerate(plan["levels"])}
+    arrays.update({f"den{i}": den for i, (_, den) in enumerate(plan["levels"])})
+    if keep_arrays(path, head=np.array([*plan["shape"], plan["halvings"],
+                                        len(plan["levels"])], np.int64),
+                   sigmas=np.array([plan["sigma_px"], plan["sigma"]]),
+                   rest=plan["rest"].astype(small), **arrays):
+        with contextlib.suppress(OSError):
+            _prune(folder, "*.npz", KEPT_MASKS)
+    return plan
+
+
 @lru_cache(maxsize=3)
 def _cached_photo(key, camera_key, cache_dir, vegetation=None, keep=None, shading_px=0.0):
     """A photo decoded to grey and undistorted (cubic), its vegetation replaced when
@@ -193,8 +234,10 @@ def _prepare_photo(key, camera_key, cache_dir, vegetation, shading_px=0.0):
                           cache_dir=cache_dir, interpolation="cubic")
     if vegetation is not None:
         veg_key, space, sigma, how = vegetation
+        plan = _cached_fill_plan(veg_key, space, camera_key, cache_dir, sigma) \
+            if how == "fill" else None
         img = replace_vegetation(img, _cached_mask(veg_key, space, camera_key, cache_dir),
-                                 sigma, how)
+                                 sigma, how, plan=plan)
     if shading_px > 0:
         img = remove_shading(img, shading_px)
     return img
@@ -282,7 +325,7 @@ def _prune(folder, pattern: str, n: int) -> None:
 def clear_caches() -> None:
     """Forget the photos, masks and depth maps a process kept (the in-process executor calls
     this after a camera's pairs, so that QGIS does not hold them)."""
-    for f in (_cached_photo, _cached_mask, _depth_map):
+    for f in (_cached_photo, _cached_mask, _cached_fill_plan, _depth_map):
         f.cache_clear()
 
 
@@ -291,17 +334,18 @@ VEGETATION_MODES = ("fill", "lowpass")
 
 
 def replace_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float,
-                       how: str = "fill") -> np.ndarray:
-    """The photo with its vegetation pixels replaced: :func:`fill_vegetation` (``"fill"``) or
-    :func:`soften_vegetation` (``"lowpass"``); σ in px."""
+                       how: str = "fill", plan=None) -> np.ndarray:
+    """The photo with its vegetation pixels replaced: :func:`fill_vegetation` (``"fill"``,
+    with its ``plan`` when given) or :func:`soften_vegetation` (``"lowpass"``); σ in px."""
     if how == "fill":
-        return fill_vegetation(image, vegetation, sigma_px)
+        return fill_vegetation(image, vegetation, sigma_px, plan=plan)
     if how == "lowpass":
         return soften_vegetation(image, vegetation, sigma_px)
     raise ValueError(f"vegetation must be one of {', '.join(VEGETATION_MODES)}, got {how!r}")
 
 
-def fill_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float) -> np.ndarray:
+def fill_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float,
+                    plan=None) -> np.ndarray:
     """The photo with its vegetation pixels filled from the ground around them.
 
     Normalised convolution: ``blur(img·g) / blur(g)`` with ``g`` the pixels that are not
@@ -314,45 +358,84 @@ def fill_vegetation(image: np.ndarray, vegetation: np.ndarray, sigma_px: float) 
     deeper than ~3σ in the vegetation (which no patch of a node outside it sees) is filled from
     the same sums at half that resolution (2σ), a quarter (4σ)…; a photo without any ground is
     returned as it is. Pixels outside the mask are untouched.
-    """
-    import cv2
 
+    ``plan``: :func:`fill_plan` of the same mask and σ (what does not depend on the photo:
+    ``blur(g)`` and the pixels each level fills), to fill many photos of one camera; the
+    pixels are the same as without it.
+    """
     img = np.asarray(image, dtype=np.float32)
     veg = np.asarray(vegetation, dtype=bool)
     if veg.shape != img.shape:
         raise ValueError(f"the vegetation mask is {veg.shape[1]}×{veg.shape[0]} px, the photo "
                          f"{img.shape[1]}×{img.shape[0]} px")
+    if plan is None:
+        plan = fill_plan(veg, sigma_px)
+    elif tuple(plan["shape"]) != img.shape or float(plan["sigma_px"]) != float(sigma_px):
+        raise ValueError("fill_vegetation: the plan is of another mask size or σ")
+    out = img.copy()
+    levels = plan["levels"]
+    if not levels:
+        return out
+    num = img * (~veg).astype(np.float32)
+    for _ in range(int(plan["halvings"])):
+        num = _halve(num)
+    flat = out.reshape(-1)
+    for n_level, (idx, den) in enumerate(levels):
+        if n_level:
+            num = _halve(num)
+        n = _blur_back(num, plan["sigma"], img.shape)
+        flat[idx] = n.reshape(-1)[idx] / den
+    if plan["rest"].size:
+        flat[plan["rest"]] = float(img[~veg].mean())     # not reached in practice
+    return out
+
+
+def fill_plan(vegetation: np.ndarray, sigma_px: float) -> dict:
+    """What :func:`fill_vegetation` computes from the mask alone: the halvings before the
+    first level and its σ, and per level the flat indices of the pixels it fills (those that
+    no finer level reached and where ``blur(g)`` > 1e-3) with ``blur(g)`` there; ``rest``:
+    pixels no level reached (filled with the ground's mean)."""
+    veg = np.asarray(vegetation, dtype=bool)
+    plan = {"shape": veg.shape, "sigma_px": float(sigma_px), "levels": [], "halvings": 0,
+            "sigma": float(sigma_px), "rest": np.zeros(0, np.int64)}
     if not veg.any() or veg.all():
-        return img.copy()
-    h, w = img.shape
-    ground = (~veg).astype(np.float32)
-    num, den = img * ground, ground
+        return plan
     # the fill is smooth at σ: the sums are blurred at the coarsest power-of-two scale that
     # leaves σ ≥ 4 px (σ 8 px: half the resolution) and brought back bilinearly — on a photo
     # of the bundled site the fill moves by 0.1 grey level (median; p99 0.8, max 2.1 of 235)
     # and costs ~40 % less at 18 MP (a quarter of the resolution: p99 2.9, max 9.6)
+    den = (~veg).astype(np.float32)
     sigma = float(sigma_px)
-    while sigma >= 8.0 and min(num.shape) >= 8:
-        num, den = _halve(num), _halve(den)
+    while sigma >= 8.0 and min(den.shape) >= 8:
+        den = _halve(den)
         sigma /= 2.0
-    out = img.copy()
-    todo = veg
-    blur = dict(ksize=(0, 0), sigmaX=sigma, borderType=cv2.BORDER_REFLECT)
+        plan["halvings"] += 1
+    plan["sigma"] = sigma
+    todo = veg.reshape(-1)
     while True:
-        n, d = cv2.GaussianBlur(num, **blur), cv2.GaussianBlur(den, **blur)
-        if n.shape != img.shape:
-            n = cv2.resize(n, (w, h), interpolation=cv2.INTER_LINEAR)
-            d = cv2.resize(d, (w, h), interpolation=cv2.INTER_LINEAR)
+        d = _blur_back(den, sigma, veg.shape).reshape(-1)
         # 1e-3: the ground's weight at ~3σ from it; below, the float32 rounding of n would show
         reach = todo & (d > 1e-3)
-        out[reach] = n[reach] / d[reach]
+        idx = np.flatnonzero(reach)
+        plan["levels"].append((idx, d[idx]))
         todo = todo & ~reach
         if not todo.any():
-            return out
-        if min(num.shape) < 4:
-            out[todo] = float(img[~veg].mean())     # not reached in practice: a last resort
-            return out
-        num, den = _halve(num), _halve(den)
+            return plan
+        if min(den.shape) < 4:
+            plan["rest"] = np.flatnonzero(todo)
+            return plan
+        den = _halve(den)
+
+
+def _blur_back(a: np.ndarray, sigma: float, shape) -> np.ndarray:
+    """``a`` blurred (Gaussian σ px, reflected border) and brought back to ``shape``
+    (bilinear) when it is coarser."""
+    import cv2
+
+    b = cv2.GaussianBlur(a, (0, 0), sigmaX=sigma, borderType=cv2.BORDER_REFLECT)
+    if b.shape != tuple(shape):
+        b = cv2.resize(b, (shape[1], shape[0]), interpolation=cv2.INTER_LINEAR)
+    return b
 
 
 def _halve(a: np.ndarray) -> np.ndarray:
