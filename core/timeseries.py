@@ -237,34 +237,41 @@ def _components(n: int, edges) -> np.ndarray:
     return np.array([find(a) for a in range(n)])
 
 
-def _solve_segment(t, pairs, w, seg, valid_p):
+def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
     """Normal-equation solve of one segment of dates for one pattern of valid pairs.
 
     Returns ``(rows, G, weights, interp_mask)``: the design restricted to the segment's dates
     minus its anchor (the first date), so the caller solves ``G x = d`` with weights.
+    ``ij``: the pairs as a (P, 2) int array (made from ``pairs`` when not given).
     """
     lo, hi = seg
     m = hi - lo
-    inside = [q for q in range(len(pairs)) if valid_p[q] and lo <= pairs[q][0] and pairs[q][1] < hi]
-    comp = _components(m, [(pairs[q][0] - lo, pairs[q][1] - lo) for q in inside])
-    rows, wts, kinds = [], [], []
-    for q in inside:
-        g = np.zeros(m)
-        g[pairs[q][1] - lo] += 1.0
-        g[pairs[q][0] - lo] -= 1.0
-        rows.append(g)
-        wts.append(w[q])
-        kinds.append(q)
+    if ij is None:
+        ij = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    inside = np.flatnonzero(np.asarray(valid_p, bool) & (ij[:, 0] >= lo) & (ij[:, 1] < hi))
+    a_in, b_in = ij[inside, 0] - lo, ij[inside, 1] - lo
+    comp = _components(m, zip(a_in.tolist(), b_in.tolist()))
     free = comp != comp[0]
     # flagged: the first date of each free group — its step from the date before is the one
     # interpolated; the later dates of the group add measured steps to it
     interp = np.zeros(m, dtype=bool)
-    w_c = float(np.median(w[inside])) if inside else 1.0
+    w_c = float(np.median(w[inside])) if inside.size else 1.0
+    groups = np.unique(comp[free])
+    n_rows = inside.size + groups.size
+    G = np.zeros((n_rows, m))
+    rows = np.arange(inside.size)
+    G[rows, b_in] = 1.0
+    G[rows, a_in] = -1.0
+    wts = np.empty(n_rows)
+    wts[:inside.size] = w[inside]
+    wts[inside.size:] = w_c
+    kinds = np.full(n_rows, -1, dtype=np.int64)
+    kinds[:inside.size] = inside
     # one interpolation equation per group of dates not connected to the anchor
-    for c in np.unique(comp[free]):
+    for r, c in enumerate(groups.tolist(), inside.size):
         a = int(np.flatnonzero(comp == c)[0])   # first date of the group
         interp[a] = True
-        g = np.zeros(m)
+        g = G[r]
         if a + 1 < m:                            # linear in time between a-1 and a+1
             span = t[lo + a + 1] - t[lo + a - 1]
             alpha = (t[lo + a] - t[lo + a - 1]) / span if span > 0 else 0.5
@@ -273,17 +280,14 @@ def _solve_segment(t, pairs, w, seg, valid_p):
             g[a + 1] = -alpha
         elif a >= 2:                             # last date: continue the previous velocity
             dt_prev = t[lo + a - 1] - t[lo + a - 2]
-            r = (t[lo + a] - t[lo + a - 1]) / dt_prev if dt_prev > 0 else 1.0
+            r_ = (t[lo + a] - t[lo + a - 1]) / dt_prev if dt_prev > 0 else 1.0
             g[a] = 1.0
-            g[a - 1] = -(1.0 + r)
-            g[a - 2] = r
+            g[a - 1] = -(1.0 + r_)
+            g[a - 2] = r_
         else:                                    # a == 1 and nothing else: hold
             g[a] = 1.0
             g[a - 1] = -1.0
-        rows.append(g)
-        wts.append(w_c)
-        kinds.append(-1)
-    return np.array(rows).reshape(len(rows), m), np.array(wts), np.array(kinds), interp
+    return G, wts, kinds, interp
 
 
 def _first_clear(covered_n, lo: int, hi: int) -> int:
@@ -379,16 +383,25 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
 
     # nodes with the same valid pairs and restart share their normal matrix
     keys = {}
-    # a node without restart: its valid pairs as they are and its first clear date, for all
-    # at once (a loop over ~15 000 measured nodes at 18 MP cost ~0.5 s)
+    # a node without restart: its valid pairs as they are and its first clear date, grouped
+    # all at once (a loop over ~15 000 measured nodes at 18 MP cost ~0.5 s)
     ok_t = np.ascontiguousarray(ok.T)
     clear = ~covered
     first = np.where(clear.any(axis=0), clear.argmax(axis=0), T) if T else np.zeros(N, int)
-    for n in np.flatnonzero(measured):
+    plain = np.flatnonzero(measured & (restart == 0))
+    if plain.size:
+        key_rows = np.concatenate([np.packbits(ok_t[plain], axis=1),
+                                   first[plain].astype(">i8").view(np.uint8).reshape(-1, 8)],
+                                  axis=1)
+        _, group_of = np.unique(key_rows, axis=0, return_inverse=True)
+        group_of = group_of.reshape(-1)
+        order = np.argsort(group_of, kind="stable")
+        bounds = np.flatnonzero(np.diff(group_of[order])) + 1
+        for members in np.split(plain[order], bounds):
+            n = members[0]
+            keys[(ok_t[n].tobytes(), 0, (int(first[n]),))] = members
+    for n in np.flatnonzero(measured & (restart != 0)):
         cut = int(restart[n])
-        if not cut:
-            keys.setdefault((ok_t[n].tobytes(), 0, (int(first[n]),)), []).append(n)
-            continue
         valid_n = ok[:, n].copy()
         for q, (i, j) in enumerate(pairs):
             if i < cut <= j:
@@ -396,9 +409,10 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
         # a record begins on its first date that is not transient (also after a restart)
         starts = tuple(_first_clear(covered[:, n], a, b) for a, b in [(0, cut), (cut, T)])
         keys.setdefault((valid_n.tobytes(), cut, starts), []).append(n)
+    ij = np.array(pairs, dtype=np.int64).reshape(-1, 2)
     for (vbytes, cut, starts), nodes in keys.items():
         valid_p = np.frombuffer(vbytes, dtype=bool)
-        nodes = np.array(nodes)
+        nodes = np.asarray(nodes)
         for lo, hi in zip(starts, [cut, T] if cut else [T]):
             if hi - lo < 1:
                 continue
@@ -407,15 +421,14 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
             sig[lo, nodes] = 0.0
             if hi - lo == 1:
                 continue
-            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p)
+            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p, ij)
             G = G[:, 1:]                              # the anchor (first date) is 0
             rhs = np.zeros((len(kinds), nodes.size, 3))
             wn = np.empty((len(kinds), nodes.size))   # weight of each row for each node
             data = kinds >= 0
-            for r, q in enumerate(kinds):
-                if q >= 0:
-                    rhs[r] = d[q][nodes]
-                    wn[r] = w_node[q, nodes]
+            qs = kinds[data]                          # the data rows come first
+            rhs[:qs.size] = d[qs[:, None], nodes[None, :]]
+            wn[:qs.size] = w_node[qs[:, None], nodes[None, :]]
             if weighting == "node" and data.any():
                 # the interpolation rows weigh like the node's median pair of the segment
                 wn[~data] = np.median(wn[data], axis=0)[None, :]

@@ -608,11 +608,18 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     n_nodes = len(xyz0)
     if n_nodes == 0:
         return
-    status, d, sig, ncc = ms.pair_arrays(store, ids, n_nodes, with_ncc=True, known=known,
-                                         cache_dir=Path(site.root) / "cache" / "pairs" / cam_id)
-    valid = status == "ok"
+    # the statuses of every node as codes, the values of the nodes some pair measured only
+    # (the others have no series value: a third of an 18 MP grid is measured)
+    arrays = ms.coded_pair_arrays(
+        store, ids, n_nodes, known=known, cache_dir=Path(site.root) / "cache" / "pairs" / cam_id,
+        values_of=lambda vocab, codes: _any_ok(vocab, codes))
+    cols = arrays.nodes
+    valid = arrays.codes[:, cols] == arrays.code("ok")
+    d, sig = arrays.d_mm, arrays.sigma_mm
     # a patch under snow (a fog patch…) on one photo alone: its pairs of that photo are left out
-    transient = transient_changes(used, ncc, valid, len(photos), drop=rs["transient_ncc_drop"])
+    transient = np.zeros((len(photos), n_nodes), bool)
+    transient[:, cols] = transient_changes(used, arrays.ncc, valid, len(photos),
+                                           drop=rs["transient_ncc_drop"])
     # a node whose ground moved with a new surface epoch restarts there (re-referenced)
     restart = np.zeros(n_nodes, dtype=np.int64)
     prev = xyz0
@@ -627,10 +634,11 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
                 prev = cur
     t0 = photos[0].time_utc
     t_days = np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos])
-    sol = solve_network(t_days, used, d, sig, valid, restart=restart, weighting=rs["weighting"],
-                        transient=transient)
+    sol = _widen(solve_network(t_days, used, d, sig, valid, restart=restart[cols],
+                               weighting=rs["weighting"], transient=transient[:, cols]),
+                 cols, n_nodes)
     vel = sol.velocity_mm_d(t_days)
-    never = _never_status(status)
+    never = _never_status(arrays.vocab, arrays.codes)
     epoch_ids = list(dict.fromkeys(e.id for e in epochs))
     vocab = sorted(set(never.tolist()) | {"ok", "interpolated", "transient"})
     code = {v: i for i, v in enumerate(vocab)}
@@ -723,8 +731,17 @@ def _cached_series(path: Path, stored_key, n_nodes: int, pairing: str):
             c = {k: z[k] for k in z.files}
     except (OSError, ValueError, KeyError):
         return None
-    if (str(c.get("key")) != stored_key or str(c.get("pairing")) != pairing
-            or c["vals"].shape[1:] != (n_nodes, 6)):
+    if str(c.get("key")) != stored_key or str(c.get("pairing")) != pairing:
+        return None
+    if "cols" in c:
+        # the values of the nodes that have one (NaN elsewhere), as _cache_series keeps them
+        cols, kept = c["cols"], c["vals"]
+        if (cols.ndim != 1 or kept.ndim != 3 or kept.shape[1:] != (cols.size, 6)
+                or (cols.size and (cols.min() < 0 or cols.max() >= n_nodes))):
+            return None
+        c["vals"] = np.full((kept.shape[0], n_nodes, 6), np.nan)
+        c["vals"][:, cols] = kept
+    if c["vals"].shape[1:] != (n_nodes, 6) or c["flags"].shape != (*c["vals"].shape[:2], 4):
         return None
     return c
 
@@ -737,8 +754,10 @@ def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
     try:
+        # the values of the nodes that have one only (two thirds of an 18 MP grid have none)
+        cols = np.flatnonzero(~np.isnan(vals).all(axis=(0, 2)))
         np.savez(tmp, key=np.array(key), pairing=np.array(pairing), times=np.array(times),
-                 vals=vals, flags=flags, status_vocab=np.array(vocab),
+                 cols=cols, vals=vals[:, cols], flags=flags, status_vocab=np.array(vocab),
                  epoch_vocab=np.array(epoch_ids))
         tmp.replace(path)
     except OSError as exc:        # the store is right; the next run rewrites it all
@@ -749,17 +768,41 @@ def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids
             tmp.unlink()
 
 
-def _never_status(status: np.ndarray) -> np.ndarray:
+def _any_ok(vocab, codes) -> np.ndarray:
+    """(N,) the nodes that some pair measured (status ``ok``)."""
+    ok = np.flatnonzero(vocab == "ok")
+    return (codes == ok[0]).any(axis=0) if ok.size else np.zeros(codes.shape[1], bool)
+
+
+def _widen(sol, cols, n_nodes: int):
+    """A :class:`NetworkSolution` of the nodes ``cols`` as one of all ``n_nodes``: the others
+    without record (NaN, not measured) — what the solve gives a node no pair measured."""
+    from ..timeseries import NetworkSolution
+
+    T = sol.sigma_mm.shape[0]
+    disp = np.full((T, n_nodes, 3), np.nan)
+    sigma = np.full((T, n_nodes), np.nan)
+    interp = np.zeros((T, n_nodes), bool)
+    start = np.zeros((T, n_nodes), bool)
+    measured = np.zeros(n_nodes, bool)
+    disp[:, cols], sigma[:, cols], interp[:, cols] = sol.disp_mm, sol.sigma_mm, sol.interpolated
+    start[:, cols], measured[cols] = sol.start, sol.measured
+    return NetworkSolution(disp_mm=disp, sigma_mm=sigma, interpolated=interp, start=start,
+                           measured=measured, n_patterns=sol.n_patterns)
+
+
+def _never_status(vocab, codes) -> np.ndarray:
     """For nodes never valid: their most frequent status over the pairs (masked, theta…);
-    a tie goes to the status first in alphabetical order."""
-    P, N = status.shape
+    a tie goes to the status first in alphabetical order. ``vocab`` (sorted) and ``codes``
+    (P, N) as :func:`~diphorm.core.store._monitoring.coded_pair_arrays` gives them."""
+    P, N = codes.shape
     out = np.full(N, "missing", dtype="U16")
     if P == 0:
         return out
-    vals, codes = np.unique(status, return_inverse=True)
-    counts = np.zeros((vals.size, N), np.int64)
-    np.add.at(counts, (codes.reshape(P, N), np.arange(N)[None, :]), 1)
-    out[:] = vals[np.argmax(counts, axis=0)]
+    counts = np.zeros((len(vocab), N), np.int32)
+    for v in range(len(vocab)):
+        counts[v] = (codes == v).sum(axis=0)
+    out[:] = np.asarray(vocab, dtype="U16")[np.argmax(counts, axis=0)]
     return out
 
 

@@ -207,37 +207,117 @@ def pair_arrays(store, pair_ids, n_nodes: int, with_ncc: bool = False, known=Non
     each pair's arrays are kept once read (or known), named by what the pair row is (id,
     photos, settings, time computed): a pair's rows are never changed in place, so a later
     call loads the file instead of reading ~44 000 rows per pair at 18 MP from the store.
+    :func:`coded_pair_arrays` gives the same with the statuses as codes (1 byte each, not 64)
+    and the values of some nodes only.
+    """
+    c = coded_pair_arrays(store, pair_ids, n_nodes, known=known, cache_dir=cache_dir)
+    status = c.vocab.astype("U16")[c.codes] if c.vocab.size else \
+        _np.full(c.codes.shape, "missing", dtype="U16")
+    out = (status, c.d_mm, c.sigma_mm)
+    return (*out, c.ncc) if with_ncc else out
+
+
+class CodedPairArrays:
+    """The node arrays of pairs as :func:`coded_pair_arrays` gives them.
+
+    ``vocab`` (V,) str, sorted: the statuses (``missing`` for a node a pair has no row of);
+    ``codes`` (P, N) int8 into it; ``nodes`` (M,) the node ids the values are of (ascending);
+    ``d_mm`` (P, M, 3), ``sigma_mm`` (P, M), ``ncc`` (P, M) — NaN where the store has NULL.
+    """
+
+    def __init__(self, vocab, codes, nodes, d_mm, sigma_mm, ncc):
+        self.vocab, self.codes, self.nodes = vocab, codes, nodes
+        self.d_mm, self.sigma_mm, self.ncc = d_mm, sigma_mm, ncc
+
+    def code(self, status: str) -> int:
+        """The code of a status (−1 when no pair has it)."""
+        hit = _np.flatnonzero(self.vocab == status)
+        return int(hit[0]) if hit.size else -1
+
+
+def coded_pair_arrays(store, pair_ids, n_nodes: int, known=None, cache_dir=None,
+                      values_of=None) -> CodedPairArrays:
+    """The node arrays of pairs (see :func:`pair_arrays`: ``known``, ``cache_dir``) with the
+    statuses as codes into a sorted vocabulary, and the values only of the nodes that
+    ``values_of(vocab, codes)`` (a bool (N,) array) chooses — by default every node.
+
+    The run's series needs the values of the nodes some pair measured (a third of an 18 MP
+    grid); each pair × node then costs 1 byte of status, not 64 (``U16``), and 40 bytes of
+    values only where they are used.
     """
     P = len(pair_ids)
     known = known or {}
-    status = _np.full((P, n_nodes), "missing", dtype="U16")
-    d = _np.full((P, n_nodes, 3), _np.nan)
-    sig = _np.full((P, n_nodes), _np.nan)
-    ncc = _np.full((P, n_nodes), _np.nan)
+    names: dict = {}
+
+    def codes_of(statuses):
+        """Codes into ``names`` (first-seen order) of an array of status strings."""
+        vocab, inv = _np.unique(_np.asarray(statuses).astype(str), return_inverse=True)
+        table = _np.array([names.setdefault(str(v), len(names)) for v in vocab], _np.int16)
+        return table[inv.reshape(-1)] if vocab.size else _np.zeros(0, _np.int16)
+
+    missing = names.setdefault("missing", 0)
+    raw = _np.full((P, n_nodes), missing, dtype=_np.int16)
+    sparse = []                     # per pair: (node ids, (n, 5) values: d, σ, ncc)
     files = _pair_cache_files(store, pair_ids, n_nodes, cache_dir)
     for k, pid in enumerate(pair_ids):
+        row = None
         if pid in known:
             st, dk, sk, nk = known[pid]
             n = min(len(st), n_nodes)
-            status[k, :n], d[k, :n], sig[k, :n], ncc[k, :n] = st[:n], dk[:n], sk[:n], nk[:n]
+            status = _np.full(n_nodes, "missing", dtype="U16")
+            status[:n] = st[:n]
+            vals = _np.full((n_nodes, 5), _np.nan)
+            vals[:n, :3], vals[:n, 3], vals[:n, 4] = dk[:n], sk[:n], nk[:n]
+            row = (status, vals)
             if pid in files:
-                _keep_pair_arrays(files[pid], status[k], d[k], sig[k], ncc[k])
-            continue
-        if pid in files and _load_pair_arrays(files[pid], status[k], d[k], sig[k], ncc[k]):
-            continue
-        rows = store.query("SELECT node_id, status, de_mm, dn_mm, dz_mm, sigma_mm, ncc FROM "
-                           "pair_nodes WHERE pair_id = ? ORDER BY node_id", (pid,))
-        if not rows:
-            continue
-        a = _np.array([(r[0], r[2], r[3], r[4], r[5], r[6]) for r in rows], dtype=_np.float64)
-        idx = a[:, 0].astype(int)
-        status[k, idx] = [r[1] for r in rows]
-        d[k, idx] = a[:, 1:4]
-        sig[k, idx] = a[:, 4]
-        ncc[k, idx] = a[:, 5]
-        if pid in files:
-            _keep_pair_arrays(files[pid], status[k], d[k], sig[k], ncc[k])
-    return (status, d, sig, ncc) if with_ncc else (status, d, sig)
+                _keep_pair_arrays(files[pid], status, vals[:, :3], vals[:, 3], vals[:, 4])
+        elif pid in files:
+            row = _load_pair_file(files[pid], n_nodes)
+        if row is None:
+            rows = store.query("SELECT node_id, status, de_mm, dn_mm, dz_mm, sigma_mm, ncc "
+                               "FROM pair_nodes WHERE pair_id = ? ORDER BY node_id", (pid,))
+            if not rows:
+                sparse.append((_np.zeros(0, _np.int64), _np.zeros((0, 5))))
+                continue
+            a = _np.array([(r[0], r[2], r[3], r[4], r[5], r[6]) for r in rows],
+                          dtype=_np.float64)
+            idx = a[:, 0].astype(int)
+            status = _np.full(n_nodes, "missing", dtype="U16")
+            status[idx] = [r[1] for r in rows]
+            vals = _np.full((n_nodes, 5), _np.nan)
+            vals[idx] = a[:, 1:6]
+            row = (status, vals)
+            if pid in files:
+                _keep_pair_arrays(files[pid], status, vals[:, :3], vals[:, 3], vals[:, 4])
+        status, vals = row
+        if isinstance(status, tuple):          # from a kept file: (vocab, codes)
+            vocab_f, codes_f = status
+            raw[k] = codes_of(vocab_f)[codes_f] if vocab_f.size else missing
+        else:
+            raw[k] = codes_of(status)
+        if not isinstance(vals, tuple):        # dense: keep the nodes that have a value
+            idx = _np.flatnonzero(~_np.isnan(vals).all(axis=1))
+            vals = (idx, vals[idx])
+        sparse.append(vals)
+    # the vocabulary sorted (as np.unique sorts), the codes renumbered to it
+    order = sorted(names, key=str)
+    vocab = _np.array(order, dtype="U16")
+    renumber = _np.zeros(len(names), _np.int8 if len(names) < 128 else _np.int16)
+    for new, name in enumerate(order):
+        renumber[names[name]] = new
+    codes = renumber[raw]
+    chosen = _np.ones(n_nodes, bool) if values_of is None else \
+        _np.asarray(values_of(vocab, codes), bool)
+    nodes = _np.flatnonzero(chosen)
+    where = _np.full(n_nodes, -1, _np.int64)
+    where[nodes] = _np.arange(nodes.size)
+    dense = _np.full((P, nodes.size, 5), _np.nan)
+    for k, (idx, vals) in enumerate(sparse):
+        at = where[idx]
+        use = at >= 0
+        dense[k, at[use]] = vals[use]
+    return CodedPairArrays(vocab, codes, nodes, dense[:, :, :3], dense[:, :, 3],
+                           dense[:, :, 4])
 
 
 def _pair_cache_files(store, pair_ids, n_nodes: int, cache_dir) -> dict:
@@ -256,19 +336,18 @@ def _pair_cache_files(store, pair_ids, n_nodes: int, cache_dir) -> dict:
     return out
 
 
-def _load_pair_arrays(path, status, d, sig, ncc) -> bool:
-    """Fill one pair's rows of the arrays from its kept file; False when it is not there or
-    cannot be read (the store is read instead)."""
+def _load_pair_file(path, n_nodes: int):
+    """One pair's kept file as ``((vocab, codes (N,)), (node ids, (n, 5) values))``; None
+    when it is not there or cannot be read (the store is read instead)."""
     try:
         with _np.load(path, allow_pickle=False) as z:
             vocab, codes, idx, vals = z["vocab"], z["codes"], z["idx"], z["vals"]
-        if codes.shape != status.shape or vals.shape != (idx.size, 5):
-            return False
-        status[:] = vocab[codes]
-        d[idx], sig[idx], ncc[idx] = vals[:, :3], vals[:, 3], vals[:, 4]
-        return True
+        if codes.shape != (n_nodes,) or vals.shape != (idx.size, 5) or (
+                codes.size and (codes.min() < 0 or codes.max() >= vocab.size)):
+            return None
+        return (vocab, codes), (idx.astype(_np.int64), vals)
     except (OSError, ValueError, KeyError, IndexError):
-        return False
+        return None
 
 
 def _keep_pair_arrays(path, status, d, sig, ncc) -> None:
