@@ -13,6 +13,11 @@ from diphorm.core.dic import DicParams, match_grid
 from diphorm.core.dic._synthetic import fourier_shift, fractal_texture
 from diphorm.core.pipeline import _unit
 from diphorm.core.pipeline._unit import (
+    _cached_fill_plan,
+    _file_key,
+    _halve,
+    clear_caches,
+    fill_plan,
     fill_vegetation,
     remove_shading,
     replace_vegetation,
@@ -435,3 +440,80 @@ def test_a_kept_mask_is_the_mask_and_is_read_from_the_cache_folder(tmp_path, mon
     os.utime(mask, ns=(1, 1))
     assert not fresh().any() and len(reads) == 4
     _unit.clear_caches()
+
+
+def _fill_per_photo(image, vegetation, sigma_px):
+    """The fill as it was computed before :func:`fill_plan` existed: the ground weights'
+    blurs and the pixels of each level made again with every photo (the reference)."""
+    img = np.asarray(image, np.float32)
+    veg = np.asarray(vegetation, bool)
+    ground = (~veg).astype(np.float32)
+    num, den, sigma = img * ground, ground, float(sigma_px)
+    while sigma >= 8.0 and min(num.shape) >= 8:
+        num, den = _halve(num), _halve(den)
+        sigma /= 2.0
+    out, todo = img.copy(), veg
+    while True:
+        n, d = (cv2.GaussianBlur(a, (0, 0), sigmaX=sigma, borderType=cv2.BORDER_REFLECT)
+                for a in (num, den))
+        if n.shape != img.shape:
+            n = cv2.resize(n, img.shape[::-1], interpolation=cv2.INTER_LINEAR)
+            d = cv2.resize(d, img.shape[::-1], interpolation=cv2.INTER_LINEAR)
+        reach = todo & (d > 1e-3)
+        out[reach] = n[reach] / d[reach]
+        todo = todo & ~reach
+        if not todo.any():
+            return out
+        num, den = _halve(num), _halve(den)
+
+
+@pytest.mark.parametrize("sigma", [4.0, 8.0, 16.0])
+def test_the_fill_plan_gives_the_pixels_of_the_fill_made_photo_by_photo(sigma):
+    """What depends on the mask alone, made once (fill_plan), fills every photo to the same
+    float32 pixels as the fill computed photo by photo — bit for bit, on a mask with pixels
+    deeper than 3σ (filled at coarser levels) and an odd image size (halvings that round)."""
+    rng = np.random.default_rng(3)
+    veg = np.zeros((151, 203), bool)
+    veg[20:140, 30:190] = True
+    veg[:12, :40] = True
+    plan = fill_plan(veg, sigma)
+    assert len(plan["levels"]) >= 2               # deep pixels: more than one level
+    for _ in range(3):
+        img = rng.uniform(0, 255, veg.shape).astype(np.float32)
+        want = _fill_per_photo(img, veg, sigma)
+        assert np.array_equal(fill_vegetation(img, veg, sigma, plan=plan), want)
+        assert np.array_equal(fill_vegetation(img, veg, sigma), want)
+    with pytest.raises(ValueError, match="plan is of another mask size or σ"):
+        fill_vegetation(np.zeros((150, 203), np.float32), veg[:150], sigma, plan=plan)
+    with pytest.raises(ValueError, match="plan is of another mask size or σ"):
+        fill_vegetation(np.zeros(veg.shape, np.float32), veg, sigma + 1, plan=plan)
+
+
+def test_the_fill_plan_is_kept_in_the_cache_and_made_again_when_unreadable(tmp_path):
+    """A worker's fill plan is written to cache/masks/arrays once and read back as the same
+    plan by the next process; a damaged file is made again (not an error)."""
+    from diphorm.core.camera import Camera
+
+    veg = np.zeros((90, 120), bool)
+    veg[10:80, 20:110] = True
+    mask = tmp_path / "veg.png"
+    cv2.imwrite(str(mask), veg.astype(np.uint8) * 255)
+    cam = tmp_path / "cam.json"
+    Camera(K=np.array([[300.0, 0, 59.5], [0, 300.0, 44.5], [0, 0, 1]]), dist=np.zeros(5),
+           R=np.eye(3), t=np.zeros(3), width=120, height=90).save(cam)
+    key, cam_key = _file_key(mask), _file_key(cam)
+    made = _cached_fill_plan(key, "undistorted", cam_key, str(tmp_path), 8.0)
+    files = list((tmp_path / "masks" / "arrays").glob("fill_*.npz"))
+    assert len(files) == 1
+    clear_caches()
+    read = _cached_fill_plan(key, "undistorted", cam_key, str(tmp_path), 8.0)
+    img = np.random.default_rng(1).uniform(0, 255, veg.shape).astype(np.float32)
+    assert read["halvings"] == made["halvings"] and len(read["levels"]) == len(made["levels"])
+    assert np.array_equal(fill_vegetation(img, veg, 8.0, plan=read),
+                          fill_vegetation(img, veg, 8.0, plan=made))
+    files[0].write_bytes(b"not a npz")
+    clear_caches()
+    again = _cached_fill_plan(key, "undistorted", cam_key, str(tmp_path), 8.0)
+    assert np.array_equal(fill_vegetation(img, veg, 8.0, plan=again),
+                          _fill_per_photo(img, veg, 8.0))
+    clear_caches()

@@ -3,6 +3,8 @@ takes from the pairs just written (not read back), the series of some nodes only
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from diphorm.core.pipeline._unit import PairOutcome, PairTask
@@ -140,3 +142,36 @@ def test_series_grid_and_node_positions_by_epoch(tmp_path):
     assert sorted(pos) == ["e0", "e1"] and pos["e0"][0].tolist() == [0, 1]
     assert np.array_equal(pos["e0"][1], xyz, equal_nan=True)
     assert pos["e1"][1].tolist() == [[2.0, 3.0, 4.0]]
+
+
+def test_coded_pair_arrays_are_the_pair_arrays_with_status_codes_and_chosen_nodes(tmp_path):
+    """The statuses as codes into a sorted vocabulary give back the strings pair_arrays reads,
+    for pairs at hand, kept in files and read from the store; the values are those of the
+    nodes chosen (here: the nodes some pair measured), column for column."""
+    outs = [_outcome(), _outcome()]
+    outs[1].node_status = np.array(["theta", "ok", "masked", "ok", "low_ncc", "masked", "ok"])
+    outs[1].d_mm = outs[1].d_mm + 2.0
+    outs[1].task = dataclasses.replace(outs[1].task, later_image="c.jpg")
+    cache = tmp_path / "pairs"
+    with Store.open(tmp_path / "s.gpkg", crs=CRS) as store:
+        pids = [ms.write_pair(store, o, "2023-01-01T00:00:00Z", f"2023-01-0{k + 2}T00:00:00Z",
+                              "s1", "2023-01-05T00:00:00Z") for k, o in enumerate(outs)]
+        full = ms.pair_arrays(store, pids, 9, with_ncc=True)
+        known = {pids[0]: ms.pair_node_arrays(outs[0])}
+
+        def measured(vocab, codes):
+            return (codes == int(np.flatnonzero(vocab == "ok")[0])).any(axis=0)
+
+        for kw in ({}, {"known": known, "cache_dir": cache}, {"cache_dir": cache}):
+            c = ms.coded_pair_arrays(store, pids, 9, values_of=measured, **kw)
+            assert list(c.vocab) == sorted(c.vocab) and c.codes.dtype == np.int8
+            assert np.array_equal(c.vocab[c.codes], full[0])
+            assert list(c.nodes) == [0, 1, 2, 3, 4, 6]       # node 5: masked in both
+            for a, b in zip((c.d_mm, c.sigma_mm, c.ncc), full[1:]):
+                assert np.array_equal(a, b[:, c.nodes], equal_nan=True)
+            assert c.code("ok") == list(c.vocab).index("ok") and c.code("collapse") == -1
+        every = ms.coded_pair_arrays(store, pids, 9)
+        none = ms.coded_pair_arrays(store, [], 9)
+    assert np.array_equal(every.nodes, np.arange(9))
+    assert np.array_equal(every.d_mm, full[1], equal_nan=True)
+    assert none.codes.shape == (0, 9) and none.d_mm.shape == (0, 9, 3)
