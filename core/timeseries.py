@@ -221,20 +221,38 @@ def transient_changes(pairs, ncc, valid, n_dates: int, drop: float = TRANSIENT_N
 
 
 def _components(n: int, edges) -> np.ndarray:
-    """Connected-component label of each of ``n`` vertices (union–find)."""
+    """Connected-component label of each of ``n`` vertices (union–find): the least vertex of
+    its component."""
     parent = list(range(n))
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
     for i, j in edges:
-        ri, rj = find(i), find(j)
-        if ri != rj:
-            parent[max(ri, rj)] = min(ri, rj)
-    return np.array([find(a) for a in range(n)])
+        # the roots (a root is the least vertex of its tree: unions hang the greater on it)
+        while parent[i] != i:
+            i = parent[i]
+        while parent[j] != j:
+            j = parent[j]
+        if i != j:
+            parent[max(i, j)] = min(i, j)
+    out = []
+    for a in range(n):
+        while parent[a] != a:
+            a = parent[a]
+        out.append(a)
+    return np.array(out)
+
+
+def _median(values) -> float:
+    """``np.median`` of a short 1-D array (the same number: the middle value, or the mean of
+    the two middle ones), without its overhead; NaN-free input."""
+    v = sorted(values.tolist())
+    n = len(v)
+    return v[n // 2] if n % 2 else (v[n // 2 - 1] + v[n // 2]) / 2.0
+
+
+def _median_rows(a: np.ndarray) -> np.ndarray:
+    """``np.median(a, axis=0)`` of a NaN-free 2-D array (the same numbers)."""
+    s = np.sort(a, axis=0)
+    n = s.shape[0]
+    return s[n // 2] if n % 2 else (s[n // 2 - 1] + s[n // 2]) / 2.0
 
 
 def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
@@ -255,9 +273,9 @@ def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
     # flagged: the first date of each free group — its step from the date before is the one
     # interpolated; the later dates of the group add measured steps to it
     interp = np.zeros(m, dtype=bool)
-    w_c = float(np.median(w[inside])) if inside.size else 1.0
-    groups = np.unique(comp[free])
-    n_rows = inside.size + groups.size
+    w_c = float(_median(w[inside])) if inside.size else 1.0
+    groups = sorted(set(comp[free].tolist()))
+    n_rows = inside.size + len(groups)
     G = np.zeros((n_rows, m))
     rows = np.arange(inside.size)
     G[rows, b_in] = 1.0
@@ -268,8 +286,8 @@ def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
     kinds = np.full(n_rows, -1, dtype=np.int64)
     kinds[:inside.size] = inside
     # one interpolation equation per group of dates not connected to the anchor
-    for r, c in enumerate(groups.tolist(), inside.size):
-        a = int(np.flatnonzero(comp == c)[0])   # first date of the group
+    for r, a in enumerate(groups, inside.size):
+        # a: the group's label, its first date (_components labels a group by its least date)
         interp[a] = True
         g = G[r]
         if a + 1 < m:                            # linear in time between a-1 and a+1
@@ -431,7 +449,7 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
             wn[:qs.size] = w_node[qs[:, None], nodes[None, :]]
             if weighting == "node" and data.any():
                 # the interpolation rows weigh like the node's median pair of the segment
-                wn[~data] = np.median(wn[data], axis=0)[None, :]
+                wn[~data] = _median_rows(wn[data])[None, :]
             elif not data.all():
                 wn[~data] = wts[~data, None]
             A = np.einsum("rk,rn,rl->nkl", G, wn, G)
