@@ -127,8 +127,9 @@ def _cached_mask(key, space, camera_key, cache_dir):
     return m
 
 
-#: Mask arrays kept in ``cache/masks/arrays`` (the newest; a few per camera and epoch).
-KEPT_MASKS = 24
+#: Mask arrays and fill plans kept in ``cache/masks/arrays`` (the newest; a few per camera and
+#: epoch: 2–3 masks and one fill plan).
+KEPT_MASKS = 32
 
 
 def kept_mask_name(key, space, camera_key) -> str:
