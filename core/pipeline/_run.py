@@ -612,7 +612,7 @@ def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing,
     # (the others have no series value: a third of an 18 MP grid is measured)
     arrays = ms.coded_pair_arrays(
         store, ids, n_nodes, known=known, cache_dir=Path(site.root) / "cache" / "pairs" / cam_id,
-        values_of=lambda vocab, codes: _any_ok(vocab, codes))
+        values_of=_any_ok)
     cols = arrays.nodes
     valid = arrays.codes[:, cols] == arrays.code("ok")
     d, sig = arrays.d_mm, arrays.sigma_mm
