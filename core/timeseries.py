@@ -26,8 +26,8 @@ gap is bridged by the longer pairs).
   **interpolated** linearly in time between its neighbours (one added equation per unconnected
   group of dates, weighted like the node's median pair, so it fixes the free offset without
   moving what the data decide); the flag marks the date whose step was interpolated (the later
-  dates of the group add measured steps to it) and σ grows accordingly. The last date of a
-  record with no data is continued at the previous velocity.
+  dates of the group add measured steps to it) and σ grows accordingly. Dates at the end of a
+  record with no data continue the velocity of its last two dates before them.
 * **Transient changes.** A patch under snow, a fog patch, an obstruction or a light that no
   photo around had changes the node's appearance on that photo alone: every pair that touches
   the photo is off the same way (on the bundled site a 30 %-snow photo put two nodes 0.2 px off
@@ -270,6 +270,10 @@ def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
     a_in, b_in = ij[inside, 0] - lo, ij[inside, 1] - lo
     comp = _components(m, zip(a_in.tolist(), b_in.tolist()))
     free = comp != comp[0]
+    # dates of a group of their own, without data (linked to the record by interpolation only)
+    lonely = free.copy()
+    lonely[a_in] = False
+    lonely[b_in] = False
     # flagged: the first date of each free group — its step from the date before is the one
     # interpolated; the later dates of the group add measured steps to it
     interp = np.zeros(m, dtype=bool)
@@ -296,15 +300,21 @@ def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
             g[a] = 1.0
             g[a - 1] = -(1.0 - alpha)
             g[a + 1] = -alpha
-        elif a >= 2:                             # last date: continue the previous velocity
-            dt_prev = t[lo + a - 1] - t[lo + a - 2]
-            r_ = (t[lo + a] - t[lo + a - 1]) / dt_prev if dt_prev > 0 else 1.0
+        else:
+            # last date: continue the velocity of the two dates before the data-less ones that
+            # end the segment (each of those is interpolated towards this date: a velocity
+            # taken from them would be free, the normal matrix singular and the values noise)
+            p = a - 1
+            while p > 0 and lonely[p]:
+                p -= 1
             g[a] = 1.0
-            g[a - 1] = -(1.0 + r_)
-            g[a - 2] = r_
-        else:                                    # a == 1 and nothing else: hold
-            g[a] = 1.0
-            g[a - 1] = -1.0
+            if p >= 1:
+                dt_prev = t[lo + p] - t[lo + p - 1]
+                r_ = (t[lo + a] - t[lo + p]) / dt_prev if dt_prev > 0 else 1.0
+                g[p] = -(1.0 + r_)
+                g[p - 1] = r_
+            else:                                # nothing measured before it: hold
+                g[p] = -1.0
     return G, wts, kinds, interp
 
 

@@ -94,6 +94,34 @@ def test_a_filtered_pair_is_interpolated_in_time_and_flagged(rng):
     assert sol.sigma_mm[3, 0] > sol.sigma_mm[3, 1]
 
 
+@pytest.mark.parametrize("lost", [1, 2, 3])
+def test_the_last_dates_without_data_continue_the_last_velocity(lost, rng):
+    """A node whose pairs fail on the record's last ``lost`` dates (a network whose long pairs
+    bridge the gap: 18 MP site, a node lost for its last 2 dates of 16): constant velocity, so
+    the continuation is exact, and σ stays the size of the measured dates'. Before, two or
+    more such dates made the normal matrix singular (the continued velocity was free):
+    values off by metres and σ ≈ 5·10⁸ mm."""
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 7.0, 8.0, 15.0])
+    vel = np.array([[3.0, -2.0, 1.0], [1.0, 1.0, -1.0]])
+    truth = (t - t[0])[:, None, None] * vel[None]
+    pairs = pairs_for(len(t), "network", k=3)
+    d = _observe(truth, pairs, 0, rng, noise=False)
+    valid = np.ones((len(pairs), 2), bool)
+    first_lost = len(t) - lost
+    for q, (i, j) in enumerate(pairs):
+        if j >= first_lost:
+            valid[q, 0] = False                  # node 0: no pair reaches its last dates
+    sol = solve_network(t, pairs, d, np.full(d.shape[:2], 1.0), valid)
+    # exact up to round-off of the normal equations (1e-9 mm)
+    np.testing.assert_allclose(sol.disp_mm, truth, atol=1e-9)
+    assert sol.interpolated[first_lost:, 0].all() and not sol.interpolated[:first_lost, 0].any()
+    assert not sol.interpolated[:, 1].any()
+    # the continuation costs uncertainty, a few times the measured dates' (here up to ~10×),
+    # not the ~1e8× of a singular solve
+    assert np.all(sol.sigma_mm[first_lost:, 0] > sol.sigma_mm[first_lost - 1, 0])
+    assert np.all(sol.sigma_mm[:, 0] < 100.0 * np.nanmax(sol.sigma_mm[:, 1]))
+
+
 def test_a_node_with_no_valid_pair_is_never_interpolated():
     t = np.arange(4, dtype=float)
     pairs = pairs_for(4, "consecutive")
