@@ -26,8 +26,8 @@ gap is bridged by the longer pairs).
   **interpolated** linearly in time between its neighbours (one added equation per unconnected
   group of dates, weighted like the node's median pair, so it fixes the free offset without
   moving what the data decide); the flag marks the date whose step was interpolated (the later
-  dates of the group add measured steps to it) and σ grows accordingly. The last date of a
-  record with no data is continued at the previous velocity.
+  dates of the group add measured steps to it) and σ grows accordingly. Dates at the end of a
+  record with no data continue the velocity of its last two dates before them.
 * **Transient changes.** A patch under snow, a fog patch, an obstruction or a light that no
   photo around had changes the node's appearance on that photo alone: every pair that touches
   the photo is off the same way (on the bundled site a 30 %-snow photo put two nodes 0.2 px off
@@ -221,69 +221,101 @@ def transient_changes(pairs, ncc, valid, n_dates: int, drop: float = TRANSIENT_N
 
 
 def _components(n: int, edges) -> np.ndarray:
-    """Connected-component label of each of ``n`` vertices (union–find)."""
+    """Connected-component label of each of ``n`` vertices (union–find): the least vertex of
+    its component."""
     parent = list(range(n))
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
     for i, j in edges:
-        ri, rj = find(i), find(j)
-        if ri != rj:
-            parent[max(ri, rj)] = min(ri, rj)
-    return np.array([find(a) for a in range(n)])
+        # the roots (a root is the least vertex of its tree: unions hang the greater on it)
+        while parent[i] != i:
+            i = parent[i]
+        while parent[j] != j:
+            j = parent[j]
+        if i != j:
+            parent[max(i, j)] = min(i, j)
+    out = []
+    for a in range(n):
+        while parent[a] != a:
+            a = parent[a]
+        out.append(a)
+    return np.array(out)
 
 
-def _solve_segment(t, pairs, w, seg, valid_p):
+def _median(values) -> float:
+    """``np.median`` of a short 1-D array (the same number: the middle value, or the mean of
+    the two middle ones), without its overhead; NaN-free input."""
+    v = sorted(values.tolist())
+    n = len(v)
+    return v[n // 2] if n % 2 else (v[n // 2 - 1] + v[n // 2]) / 2.0
+
+
+def _median_rows(a: np.ndarray) -> np.ndarray:
+    """``np.median(a, axis=0)`` of a NaN-free 2-D array (the same numbers)."""
+    s = np.sort(a, axis=0)
+    n = s.shape[0]
+    return s[n // 2] if n % 2 else (s[n // 2 - 1] + s[n // 2]) / 2.0
+
+
+def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
     """Normal-equation solve of one segment of dates for one pattern of valid pairs.
 
     Returns ``(rows, G, weights, interp_mask)``: the design restricted to the segment's dates
     minus its anchor (the first date), so the caller solves ``G x = d`` with weights.
+    ``ij``: the pairs as a (P, 2) int array (made from ``pairs`` when not given).
     """
     lo, hi = seg
     m = hi - lo
-    inside = [q for q in range(len(pairs)) if valid_p[q] and lo <= pairs[q][0] and pairs[q][1] < hi]
-    comp = _components(m, [(pairs[q][0] - lo, pairs[q][1] - lo) for q in inside])
-    rows, wts, kinds = [], [], []
-    for q in inside:
-        g = np.zeros(m)
-        g[pairs[q][1] - lo] += 1.0
-        g[pairs[q][0] - lo] -= 1.0
-        rows.append(g)
-        wts.append(w[q])
-        kinds.append(q)
+    if ij is None:
+        ij = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    inside = np.flatnonzero(np.asarray(valid_p, bool) & (ij[:, 0] >= lo) & (ij[:, 1] < hi))
+    a_in, b_in = ij[inside, 0] - lo, ij[inside, 1] - lo
+    comp = _components(m, zip(a_in.tolist(), b_in.tolist()))
     free = comp != comp[0]
+    # dates of a group of their own, without data (linked to the record by interpolation only)
+    lonely = free.copy()
+    lonely[a_in] = False
+    lonely[b_in] = False
     # flagged: the first date of each free group — its step from the date before is the one
     # interpolated; the later dates of the group add measured steps to it
     interp = np.zeros(m, dtype=bool)
-    w_c = float(np.median(w[inside])) if inside else 1.0
+    w_c = float(_median(w[inside])) if inside.size else 1.0
+    groups = sorted(set(comp[free].tolist()))
+    n_rows = inside.size + len(groups)
+    G = np.zeros((n_rows, m))
+    rows = np.arange(inside.size)
+    G[rows, b_in] = 1.0
+    G[rows, a_in] = -1.0
+    wts = np.empty(n_rows)
+    wts[:inside.size] = w[inside]
+    wts[inside.size:] = w_c
+    kinds = np.full(n_rows, -1, dtype=np.int64)
+    kinds[:inside.size] = inside
     # one interpolation equation per group of dates not connected to the anchor
-    for c in np.unique(comp[free]):
-        a = int(np.flatnonzero(comp == c)[0])   # first date of the group
+    for r, a in enumerate(groups, inside.size):
+        # a: the group's label, its first date (_components labels a group by its least date)
         interp[a] = True
-        g = np.zeros(m)
+        g = G[r]
         if a + 1 < m:                            # linear in time between a-1 and a+1
             span = t[lo + a + 1] - t[lo + a - 1]
             alpha = (t[lo + a] - t[lo + a - 1]) / span if span > 0 else 0.5
             g[a] = 1.0
             g[a - 1] = -(1.0 - alpha)
             g[a + 1] = -alpha
-        elif a >= 2:                             # last date: continue the previous velocity
-            dt_prev = t[lo + a - 1] - t[lo + a - 2]
-            r = (t[lo + a] - t[lo + a - 1]) / dt_prev if dt_prev > 0 else 1.0
+        else:
+            # last date: continue the velocity of the two dates before the data-less ones that
+            # end the segment (each of those is interpolated towards this date: a velocity
+            # taken from them would be free, the normal matrix singular and the values noise)
+            p = a - 1
+            while p > 0 and lonely[p]:
+                p -= 1
             g[a] = 1.0
-            g[a - 1] = -(1.0 + r)
-            g[a - 2] = r
-        else:                                    # a == 1 and nothing else: hold
-            g[a] = 1.0
-            g[a - 1] = -1.0
-        rows.append(g)
-        wts.append(w_c)
-        kinds.append(-1)
-    return np.array(rows).reshape(len(rows), m), np.array(wts), np.array(kinds), interp
+            if p >= 1:
+                dt_prev = t[lo + p] - t[lo + p - 1]
+                r_ = (t[lo + a] - t[lo + p]) / dt_prev if dt_prev > 0 else 1.0
+                g[p] = -(1.0 + r_)
+                g[p - 1] = r_
+            else:                                # nothing measured before it: hold
+                g[p] = -1.0
+    return G, wts, kinds, interp
 
 
 def _first_clear(covered_n, lo: int, hi: int) -> int:
@@ -379,16 +411,25 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
 
     # nodes with the same valid pairs and restart share their normal matrix
     keys = {}
-    # a node without restart: its valid pairs as they are and its first clear date, for all
-    # at once (a loop over ~15 000 measured nodes at 18 MP cost ~0.5 s)
+    # a node without restart: its valid pairs as they are and its first clear date, grouped
+    # all at once (a loop over ~15 000 measured nodes at 18 MP cost ~0.5 s)
     ok_t = np.ascontiguousarray(ok.T)
     clear = ~covered
     first = np.where(clear.any(axis=0), clear.argmax(axis=0), T) if T else np.zeros(N, int)
-    for n in np.flatnonzero(measured):
+    plain = np.flatnonzero(measured & (restart == 0))
+    if plain.size:
+        key_rows = np.concatenate([np.packbits(ok_t[plain], axis=1),
+                                   first[plain].astype(">i8").view(np.uint8).reshape(-1, 8)],
+                                  axis=1)
+        _, group_of = np.unique(key_rows, axis=0, return_inverse=True)
+        group_of = group_of.reshape(-1)
+        order = np.argsort(group_of, kind="stable")
+        bounds = np.flatnonzero(np.diff(group_of[order])) + 1
+        for members in np.split(plain[order], bounds):
+            n = members[0]
+            keys[(ok_t[n].tobytes(), 0, (int(first[n]),))] = members
+    for n in np.flatnonzero(measured & (restart != 0)):
         cut = int(restart[n])
-        if not cut:
-            keys.setdefault((ok_t[n].tobytes(), 0, (int(first[n]),)), []).append(n)
-            continue
         valid_n = ok[:, n].copy()
         for q, (i, j) in enumerate(pairs):
             if i < cut <= j:
@@ -396,9 +437,10 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
         # a record begins on its first date that is not transient (also after a restart)
         starts = tuple(_first_clear(covered[:, n], a, b) for a, b in [(0, cut), (cut, T)])
         keys.setdefault((valid_n.tobytes(), cut, starts), []).append(n)
+    ij = np.array(pairs, dtype=np.int64).reshape(-1, 2)
     for (vbytes, cut, starts), nodes in keys.items():
         valid_p = np.frombuffer(vbytes, dtype=bool)
-        nodes = np.array(nodes)
+        nodes = np.asarray(nodes)
         for lo, hi in zip(starts, [cut, T] if cut else [T]):
             if hi - lo < 1:
                 continue
@@ -407,18 +449,17 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
             sig[lo, nodes] = 0.0
             if hi - lo == 1:
                 continue
-            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p)
+            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p, ij)
             G = G[:, 1:]                              # the anchor (first date) is 0
             rhs = np.zeros((len(kinds), nodes.size, 3))
             wn = np.empty((len(kinds), nodes.size))   # weight of each row for each node
             data = kinds >= 0
-            for r, q in enumerate(kinds):
-                if q >= 0:
-                    rhs[r] = d[q][nodes]
-                    wn[r] = w_node[q, nodes]
+            qs = kinds[data]                          # the data rows come first
+            rhs[:qs.size] = d[qs[:, None], nodes[None, :]]
+            wn[:qs.size] = w_node[qs[:, None], nodes[None, :]]
             if weighting == "node" and data.any():
                 # the interpolation rows weigh like the node's median pair of the segment
-                wn[~data] = np.median(wn[data], axis=0)[None, :]
+                wn[~data] = _median_rows(wn[data])[None, :]
             elif not data.all():
                 wn[~data] = wts[~data, None]
             A = np.einsum("rk,rn,rl->nkl", G, wn, G)
