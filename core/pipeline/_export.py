@@ -21,6 +21,8 @@ writer.
 from __future__ import annotations
 
 import datetime as dt
+import logging
+import time
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +32,8 @@ from ..errors import InputError
 __all__ = ["EXPORTS", "export_site"]
 
 EXPORTS = ("raster", "arrows", "series", "rois", "compare", "report")
+
+log = logging.getLogger("diphorm.run")
 
 
 def _frames(store, camera):
@@ -73,20 +77,22 @@ def _node_frame(store, camera):
     return pd.DataFrame({**{k: cols[k][keep] for k in names}, "node_id": ids[keep]})
 
 
-def _period_table(series, nodes, t_from, t_to):
-    from ..analysis import period_displacement
-
-    period = period_displacement(series, t_from, t_to)
+def _with_node_positions(period, nodes):
+    """A period table merged with the nodes' positions (``x, y, z, col, row``)."""
     keep = [c for c in ("node_id", "x", "y", "z", "col", "row") if c in nodes.columns]
     return period.merge(nodes[keep], on="node_id", how="left")
 
 
 def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to=None,
-                camera: str | None = None, progress=None) -> dict:
+                camera: str | None = None, progress=None, previous=None,
+                move_previous: bool = False) -> dict:
     """Write the products of the record; returns ``{camera: {product: path or paths}}``.
 
     ``date_from`` / ``date_to``: local days (``datetime.date``) bounding the period; default the
-    whole record.
+    whole record. ``previous``: a folder of earlier products of ``camera`` (the previous
+    daily run's) whose node-series layer is brought up to date instead of written whole
+    (:func:`~diphorm.core.products.write_node_series`); ``move_previous``: that file is
+    taken over (the folder is removed after) rather than copied.
     """
     import pandas as pd
 
@@ -112,6 +118,7 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
             progress(100.0 * done / steps)
 
     for cam in cams:
+        started = time.perf_counter()
         series, nodes = _frames(store, cam)
         if series.empty:
             continue
@@ -130,12 +137,14 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         from ..analysis import period_displacement
 
         period = period_displacement(series, t_from, t_to)     # writers that merge positions
-        period_xy = _period_table(series, nodes, t_from, t_to)  # …and those that take them
+        period_xy = _with_node_positions(period, nodes)        # …and those that take them
         cam_entry = site.camera(cam)
         gsd = float(np.nanmedian(nodes["gsd_m"])) if len(nodes) else 1.0
         spacing_px = float(site.dic.get("spacing", 40))
         spacing_m = spacing_px * gsd
+        seconds = {"read": time.perf_counter() - started}
         for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
+            t_item = time.perf_counter()
             if item == "raster":
                 res.update(_rasters(site, cam_entry, period_xy, odir, tag, t_to, spacing_px,
                                     spacing_m))
@@ -152,8 +161,10 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
             elif item == "series":
                 from ..products import write_node_series
 
-                res["series"] = str(write_node_series(odir / f"node_series_{tag}.gpkg", sub,
-                                                      nodes, site.crs))
+                res["series"] = str(write_node_series(
+                    odir / f"node_series_{tag}.gpkg", sub, nodes, site.crs,
+                    previous=_previous_file(previous, "node_series_*.gpkg"),
+                    move=move_previous))
             elif item == "rois" and site.rois:
                 res.update(_rois(site, sub, nodes, period, odir, tag))
             elif item == "compare" and site.targets:
@@ -164,9 +175,20 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
                                     res.get("map_raster"), t_from, t_to))
             elif item == "report":
                 res.update(_report(site, store, cam, res, odir, tag, t_from, t_to))
+            seconds[item] = time.perf_counter() - t_item
             tick()
+        log.info("products of %s in %.1f s: %s", cam, time.perf_counter() - started,
+                 ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
         results[cam] = res
     return results
+
+
+def _previous_file(folder, pattern: str):
+    """The one file of ``folder`` matching ``pattern``, or None."""
+    if folder is None or not Path(folder).is_dir():
+        return None
+    found = sorted(Path(folder).glob(pattern))
+    return found[0] if len(found) == 1 else None
 
 
 def _bound(day, end: bool, tz):
@@ -253,7 +275,7 @@ def _rois(site, series, nodes, period, odir, tag):
         fit_piecewise_linear,
         monthly_distributions,
         nodes_in_rois,
-        roi_curve,
+        roi_curves,
         roi_statistics,
     )
     from ..products import write_roi_products
@@ -263,12 +285,10 @@ def _rois(site, series, nodes, period, odir, tag):
     stats = roi_statistics(period, membership, nodes)
     curves, fits = {}, {}
     t0 = series["time_utc"].min()
-    for rid in sorted(set(membership["roi"])):
-        try:
-            c = roi_curve(series, membership, rid)
-        except ValueError:          # no usable node in the ROI (all masked, θ, or no data)
-            continue
-        if len(c) < 3:
+    # the ROIs' nodes alone (~4 000 of 44 000 at 18 MP), in arrays: every curve at once
+    series = series[series["node_id"].isin(membership["node_id"].unique())]
+    for rid, c in roi_curves(_dense_series(series), membership).items():
+        if c is None or len(c) < 3:     # no usable node in the ROI (all masked, θ, no data)
             continue
         curves[rid] = c
         days = (c["time_utc"] - t0).dt.total_seconds().to_numpy() / 86400.0
@@ -280,6 +300,33 @@ def _rois(site, series, nodes, period, odir, tag):
     files = write_roi_products(odir, stats, rois, site.crs, id_field=idf, curves=curves,
                                fits=fits, t0=t0, distributions=dist, prefix="roi")
     return {f"roi_{k}": str(v) for k, v in files.items()}
+
+
+def _dense_series(series) -> dict:
+    """A series frame as the arrays over (date, node) of
+    :func:`~diphorm.core.store._monitoring.series_grid` (what
+    :func:`~diphorm.core.analysis.roi_curves` takes)."""
+    import pandas as pd
+
+    times, ti = np.unique(pd.to_datetime(series["time_utc"], utc=True).to_numpy(),
+                          return_inverse=True)
+    ids, ni = np.unique(series["node_id"].to_numpy(np.int64), return_inverse=True)
+    at = (ti.ravel(), ni.ravel())
+    T, M = times.size, ids.size
+
+    def dense(values, fill, dtype):
+        out = np.full((T, M) + np.shape(values)[1:], fill, dtype=dtype)
+        out[at] = values
+        return out
+
+    restart = series["restart"] if "restart" in series.columns else np.zeros(len(series))
+    return {"times": pd.to_datetime(times, utc=True), "node_id": ids,
+            "disp": dense(series[["de_mm", "dn_mm", "dz_mm"]].to_numpy(np.float64), np.nan,
+                          np.float64),
+            "mag": dense(series["mag_mm"].to_numpy(np.float64), np.nan, np.float64),
+            "status": dense(series["status"].to_numpy(str), "", "U16"),
+            "restart": dense(np.asarray(restart, bool), False, bool),
+            "present": dense(np.ones(len(series), bool), False, bool)}
 
 
 def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=None,

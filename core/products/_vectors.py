@@ -9,6 +9,7 @@ period's attributes. The node time series: a PointZ per node and date with a Dat
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -139,12 +140,156 @@ def write_arrows(path, period, nodes, crs, exaggeration: float = 1.0,
 
 
 def write_node_series(path, series, nodes, crs, layer: str = "node_series",
-                      style: bool = True) -> Path:
-    """Write :func:`node_series_frame` as a GeoPackage layer (the file is replaced); with
-    ``style`` also ``<name>.qml`` beside it (temporal controller on ``time_utc``)."""
-    from ..io.layers import write_gpkg
+                      style: bool = True, previous=None, move: bool = False) -> Path:
+    """Write :func:`node_series_frame` as a GeoPackage layer; with ``style`` also
+    ``<name>.qml`` beside it (temporal controller on ``time_utc``).
 
-    out = write_gpkg(path, {layer: node_series_frame(series, nodes, crs)})
+    The file is replaced. With ``previous`` (a node-series file this function wrote earlier,
+    e.g. the previous daily run's) it is that file brought up to date instead: the rows of
+    the dates that are new or whose rows changed are written, those of dates that changed or
+    are gone deleted, the others kept — a new day of an 18 MP record writes ~44 000 rows
+    instead of nodes × dates. Which dates changed is known from a fingerprint of each date's
+    rows kept beside the file (``.<name>.state.json``); without it, or when the nodes'
+    positions, the CRS or the fields differ, the file is written whole. ``move``: take
+    ``previous`` over (it is removed after) instead of copying it.
+    """
+    import shutil
+
+    from ..io.layers import append_gpkg, write_gpkg
+
+    path = Path(path)
+    state = _series_state(series, nodes, crs, layer)
+    old = _read_series_state(previous, state) if previous is not None else None
+    if old is None:
+        out = write_gpkg(path, {layer: node_series_frame(series, nodes, crs)})
+        _index_time(out, layer)
+    else:
+        prev = Path(previous)
+        tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.gpkg")
+        if move or prev.resolve() == path.resolve():
+            os.replace(prev, tmp)
+        else:
+            shutil.copyfile(prev, tmp)
+        try:
+            dates = state["dates"]
+            gone = [t for t, h in old["dates"].items() if dates.get(t) != h]
+            new = [t for t, h in dates.items() if old["dates"].get(t) != h]
+            _delete_dates(tmp, layer, gone)
+            if new:
+                keys = _date_keys(series["time_utc"])
+                append_gpkg(node_series_frame(series[np.isin(keys, new)], nodes, crs), tmp,
+                            layer)
+            os.replace(tmp, path)
+            out = path
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        _state_file(prev).unlink(missing_ok=True)
+    _write_series_state(out, state)
     if style:
         _copy_style(out, "node_series.qml")
     return out
+
+
+def _date_keys(times) -> np.ndarray:
+    """UTC times → the text GDAL writes for a DateTime field, without its ``Z``
+    (``YYYY-MM-DDTHH:MM:SS.sss``): the fingerprints' keys and the rows' time in the file."""
+    import pandas as pd
+
+    t = pd.DatetimeIndex(pd.to_datetime(times, utc=True))
+    return np.asarray(t.strftime("%Y-%m-%dT%H:%M:%S.") + [f"{v:03d}" for v in
+                                                          (t.microsecond // 1000)], dtype=str)
+
+
+def _series_state(series, nodes, crs, layer: str) -> dict:
+    """What a node-series file holds: its layer, CRS, fields, a hash of the node positions,
+    and per date (:func:`_date_keys`) a hash of that date's rows (64-bit sums of row
+    hashes: the rows' order within a date does not matter)."""
+    import hashlib
+
+    import pandas as pd
+
+    from ..analysis import as_nodes_frame
+
+    pos = as_nodes_frame(nodes)[["node_id", "x", "y", "z"]].sort_values("node_id")
+    pos_hash = hashlib.sha256(pd.util.hash_pandas_object(pos, index=False).to_numpy()
+                              .tobytes()).hexdigest()
+    cols = [c for c in SERIES_FIELDS + ("restart",) if c in series.columns and c != "time_utc"]
+    keys = _date_keys(series["time_utc"])
+    dates = {}
+    if len(series):
+        rows = pd.util.hash_pandas_object(series[cols].reset_index(drop=True),
+                                          index=False).to_numpy(np.uint64)
+        uniq, inv = np.unique(keys, return_inverse=True)
+        order = np.argsort(inv, kind="stable")
+        starts = np.searchsorted(inv[order], np.arange(uniq.size))
+        with np.errstate(over="ignore"):
+            sums = np.add.reduceat(rows[order], starts)
+        counts = np.diff(np.append(starts, order.size))
+        dates = {str(t): f"{int(h):016x}:{int(n)}" for t, h, n in zip(uniq, sums, counts)}
+    return {"version": 1, "layer": layer, "crs": str(crs), "fields": list(SERIES_FIELDS),
+            "columns": cols, "positions": pos_hash, "dates": dates}
+
+
+def _state_file(path: Path) -> Path:
+    return path.with_name(f".{path.stem}.state.json")
+
+
+def _read_series_state(previous, state: dict) -> dict | None:
+    """The state of ``previous`` if it is a node-series file of the same layer, CRS, fields
+    and node positions as ``state`` and unchanged since it was written, else None."""
+    import json
+
+    prev = Path(previous)
+    try:
+        old = json.loads(_state_file(prev).read_text(encoding="utf-8"))
+        st = prev.stat()
+    except (OSError, ValueError):
+        return None
+    same = all(old.get(k) == state[k] for k in ("version", "layer", "crs", "fields", "columns",
+                                                 "positions"))
+    if not same or old.get("size") != st.st_size or old.get("mtime_ns") != st.st_mtime_ns:
+        return None
+    return old
+
+
+def _write_series_state(path: Path, state: dict) -> None:
+    import json
+
+    st = path.stat()
+    target = _state_file(path)
+    tmp = target.with_name(f"{target.name}.tmp{os.getpid()}")
+    tmp.write_text(json.dumps({**state, "size": st.st_size, "mtime_ns": st.st_mtime_ns}),
+                   encoding="utf-8")
+    os.replace(tmp, target)
+
+
+def _index_time(path: Path, layer: str) -> None:
+    """An index on ``time_utc``: the dates' rows found without a scan of the whole layer
+    (by the update, and by QGIS's temporal filter)."""
+    import sqlite3
+
+    con = sqlite3.connect(path)
+    try:
+        with con:
+            con.execute(f'CREATE INDEX IF NOT EXISTS "{layer}_time_utc" ON "{layer}" '
+                        "(time_utc)")
+    finally:
+        con.close()
+
+
+def _delete_dates(path: Path, layer: str, keys) -> None:
+    """Delete the rows of the dates ``keys`` (:func:`_date_keys`) from the layer: GDAL's
+    triggers keep its spatial index and feature count."""
+    import sqlite3
+
+    if not keys:
+        return
+    con = sqlite3.connect(path)
+    try:
+        with con:
+            # the key and what follows it ("Z"): the index's range, any time zone suffix
+            con.executemany(f'DELETE FROM "{layer}" WHERE time_utc >= ? AND time_utc <= ?',
+                            [(k, k + "~") for k in keys])
+    finally:
+        con.close()
