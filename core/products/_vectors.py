@@ -155,7 +155,7 @@ def write_node_series(path, series, nodes, crs, layer: str = "node_series",
     """
     import shutil
 
-    from ..io.layers import append_gpkg, write_gpkg
+    from ..io.layers import write_gpkg
 
     path = Path(path)
     state = _series_state(series, nodes, crs, layer)
@@ -165,6 +165,7 @@ def write_node_series(path, series, nodes, crs, layer: str = "node_series",
         _index_time(out, layer)
     else:
         prev = Path(previous)
+        path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.gpkg")
         if move or prev.resolve() == path.resolve():
             os.replace(prev, tmp)
@@ -177,8 +178,8 @@ def write_node_series(path, series, nodes, crs, layer: str = "node_series",
             _delete_dates(tmp, layer, gone)
             if new:
                 keys = _date_keys(series["time_utc"])
-                append_gpkg(node_series_frame(series[np.isin(keys, new)], nodes, crs), tmp,
-                            layer)
+                _append_dates(tmp, layer, node_series_frame(series[np.isin(keys, new)],
+                                                            nodes, crs))
             os.replace(tmp, path)
             out = path
         finally:
@@ -278,6 +279,41 @@ def _index_time(path: Path, layer: str) -> None:
         con.close()
 
 
+def _append_dates(path: Path, layer: str, frame) -> None:
+    """Append ``frame`` to the layer, its times written as the layer's (GDAL writes
+    "…SS.sssZ" when it creates a layer but "…SSZ" on whole seconds when it appends: text
+    that QGIS's temporal filter, compiled to SQL, would compare differently)."""
+    import sqlite3
+
+    from ..io.layers import append_gpkg
+
+    con = sqlite3.connect(path)
+    try:
+        last, first = con.execute(f'SELECT MAX(fid), (SELECT time_utc FROM "{layer}" ORDER BY '
+                                  f'fid LIMIT 1) FROM "{layer}"').fetchone()
+    finally:
+        con.close()
+    append_gpkg(frame, path, layer)
+    if first is None or len(first) != len("YYYY-MM-DDTHH:MM:SS.sssZ"):
+        return
+    con = sqlite3.connect(path)
+    try:
+        with con:
+            # GDAL's spatial-index triggers call its own SQL functions (ST_IsEmpty…), unknown
+            # here: set aside while a column other than the geometry changes, then restored
+            triggers = con.execute("SELECT name, sql FROM sqlite_master WHERE type = "
+                                   "'trigger' AND tbl_name = ? AND sql LIKE '%ST\\_%' "
+                                   "ESCAPE '\\'", (layer,)).fetchall()
+            for name, _ in triggers:
+                con.execute(f'DROP TRIGGER "{name}"')
+            con.execute(f'UPDATE "{layer}" SET time_utc = substr(time_utc, 1, 19) || '
+                        "'.000Z' WHERE fid > ? AND length(time_utc) = 20", (last or 0,))
+            for _, sql in triggers:
+                con.execute(sql)
+    finally:
+        con.close()
+
+
 def _delete_dates(path: Path, layer: str, keys) -> None:
     """Delete the rows of the dates ``keys`` (:func:`_date_keys`) from the layer: GDAL's
     triggers keep its spatial index and feature count."""
@@ -288,8 +324,9 @@ def _delete_dates(path: Path, layer: str, keys) -> None:
     con = sqlite3.connect(path)
     try:
         with con:
-            # the key and what follows it ("Z"): the index's range, any time zone suffix
-            con.executemany(f'DELETE FROM "{layer}" WHERE time_utc >= ? AND time_utc <= ?',
-                            [(k, k + "~") for k in keys])
+            # GDAL writes "…SS.sssZ", or "…SSZ" on whole seconds when it appends
+            con.executemany(f'DELETE FROM "{layer}" WHERE time_utc IN (?, ?)',
+                            [(k + "Z", k[:-4] + "Z" if k.endswith(".000") else k + "Z")
+                             for k in keys])
     finally:
         con.close()

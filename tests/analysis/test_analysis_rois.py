@@ -238,21 +238,9 @@ def test_a_restarted_node_is_carried_on_across_the_new_epoch():
 
 def _grid_of(frame):
     """The dense (date, node) arrays of a long series frame (what ``series_grid`` reads)."""
-    times = sorted(frame["time_utc"].unique())
-    ids = np.sort(frame["node_id"].unique())
-    T, M = len(times), ids.size
-    ti = np.searchsorted(np.array(times), frame["time_utc"].to_numpy())
-    ni = np.searchsorted(ids, frame["node_id"].to_numpy())
-    grid = {"times": [pd.Timestamp(t) for t in times], "node_id": ids,
-            "disp": np.full((T, M, 3), np.nan), "mag": np.full((T, M), np.nan),
-            "status": np.full((T, M), "", "U16"), "restart": np.zeros((T, M), bool),
-            "present": np.zeros((T, M), bool)}
-    grid["disp"][ti, ni] = frame[["de_mm", "dn_mm", "dz_mm"]].to_numpy(float)
-    grid["mag"][ti, ni] = frame["mag_mm"].to_numpy(float)
-    grid["status"][ti, ni] = frame["status"].to_numpy(str)
-    grid["restart"][ti, ni] = frame["restart"].to_numpy(bool)
-    grid["present"][ti, ni] = True
-    return grid
+    from diphorm.core.pipeline._export import _dense_series
+
+    return _dense_series(frame)
 
 
 def test_roi_curves_of_a_dense_series_are_roi_curve_to_the_last_bit():

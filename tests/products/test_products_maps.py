@@ -184,3 +184,157 @@ def test_node_series_layer_for_the_temporal_controller(scene, tmp_path):
     n7 = nodes.set_index("node_id").loc[7]
     assert np.allclose(row[["de_mm", "dn_mm", "dz_mm"]].to_numpy()[0],
                        3.0 * field_mm([n7["x"]], [n7["y"]])[0])
+
+
+@pytest.mark.parametrize("layout", ["scattered", "lattice"])
+def test_interpolation_is_scipys_linear_interpolation_to_the_last_bit(layout):
+    """The cells are those of scipy's ``LinearNDInterpolator`` exactly (the same barycentric
+    arithmetic; only the cells far from every node are skipped, and they are left empty):
+    scattered nodes, and nodes on a pixel lattice with a hole, whose cell centres fall on the
+    triangles' edges; the grid reaches well beyond the nodes (cells outside the hull)."""
+    from scipy.interpolate import LinearNDInterpolator
+    from scipy.spatial import cKDTree
+
+    from diphorm.core.products import interpolate_to_grid
+
+    rng = np.random.default_rng(3)
+    if layout == "scattered":
+        xy = rng.uniform(0.0, 60.0, (400, 2))
+    else:
+        xy = np.mgrid[0:15, 0:12].reshape(2, -1).T * 4.0 + 0.5
+        xy = xy[rng.random(len(xy)) < 0.7]
+    vals = rng.normal(size=(2, len(xy)))
+    vals[1, ::7] = np.nan                          # a second pattern of points with a value
+    grid = Grid((-20.0, 0.5, 0.0, 80.0, 0.0, -0.5), (200, 200))
+    got = interpolate_to_grid(xy[:, 0], xy[:, 1], vals, grid, max_distance=6.0,
+                              exact_at_points=False)
+    X, Y = grid.centres()
+    q = np.column_stack([X.ravel(), Y.ravel()])
+    ox, oy = float(np.nanmean(xy[:, 0])), float(np.nanmean(xy[:, 1]))   # its local origin
+    for k in range(2):
+        good = np.isfinite(vals[k])
+        p = xy[good] - (ox, oy)
+        ref = LinearNDInterpolator(p, vals[k, good])(q - (ox, oy)).ravel()
+        dist, near = cKDTree(p).query(q - (ox, oy))
+        hole = ~np.isfinite(ref) & (dist <= grid.step * np.sqrt(0.5))
+        ref[hole] = vals[k, good][near[hole]]
+        ref[dist > 6.0] = np.nan
+        g = got[k].ravel()
+        assert np.array_equal(np.isnan(g), np.isnan(ref))
+        assert np.array_equal(g[np.isfinite(g)], ref[np.isfinite(ref)])
+        assert np.isfinite(g).sum() > 1000 and np.isnan(g).sum() > 1000
+
+
+def _layer_rows(path):
+    """A node-series layer sorted by node and date, with its geometry as WKB."""
+    import geopandas as gpd
+
+    g = gpd.read_file(path, layer="node_series")
+    g = g.sort_values(["node_id", "time_utc"], kind="stable").reset_index(drop=True)
+    rows = gpd.pd.DataFrame(g.drop(columns=g.geometry.name))
+    rows["wkb"] = [b"" if v is None else v for v in g.geometry.to_wkb()]
+    return rows
+
+
+def _gpkg_counts(path) -> tuple:
+    """(rows, the feature count GDAL keeps, the spatial index's entries, the time index,
+    GDAL's triggers)."""
+    import sqlite3
+
+    con = sqlite3.connect(path)
+    try:
+        return (con.execute("SELECT COUNT(*) FROM node_series").fetchone()[0],
+                con.execute("SELECT feature_count FROM gpkg_ogr_contents WHERE "
+                            "table_name = 'node_series'").fetchone()[0],
+                con.execute("SELECT COUNT(*) FROM rtree_node_series_geom").fetchone()[0],
+                con.execute("SELECT COUNT(*) FROM sqlite_master WHERE type = 'index' AND "
+                            "name = 'node_series_time_utc'").fetchone()[0],
+                sorted(con.execute("SELECT name, sql FROM sqlite_master WHERE type = "
+                                   "'trigger' AND tbl_name = 'node_series'").fetchall()))
+    finally:
+        con.close()
+
+
+def _time_texts(path) -> list:
+    """The DateTime field as stored (QGIS's temporal filter compares this text)."""
+    import sqlite3
+
+    con = sqlite3.connect(path)
+    try:
+        return sorted(r[0] for r in con.execute("SELECT DISTINCT time_utc FROM node_series"))
+    finally:
+        con.close()
+
+
+def _fids_of_day(path, day) -> list:
+    import sqlite3
+
+    con = sqlite3.connect(path)
+    try:
+        return [r[0] for r in con.execute(
+            "SELECT fid FROM node_series WHERE time_utc LIKE ? ORDER BY fid",
+            (f"{(T0 + dt.timedelta(days=day)):%Y-%m-%d}%",))]
+    finally:
+        con.close()
+
+
+def test_node_series_brought_up_to_date_is_the_full_rewrite_row_for_row(scene, tmp_path):
+    """A daily run's node-series layer: the previous one with the new date appended, a
+    changed past date rewritten and a date gone deleted equals the layer written whole, row
+    for row (values, DateTime, geometry), with GDAL's feature count and spatial index right;
+    the dates that did not change keep their rows (not written again)."""
+    import pandas as pd
+
+    nodes, series, _, _ = scene
+    t = pd.to_datetime(series["time_utc"], utc=True)
+    day = lambda d: pd.Timestamp(T0 + dt.timedelta(days=d))   # noqa: E731
+    before = series[t <= day(20)]
+    prev = write_node_series(tmp_path / "a" / "node_series_1.gpkg", before, nodes, CRS)
+    kept = _fids_of_day(prev, 0)
+    # the new day's solve changes the rows of day 10 (one node) and day 20 disappears
+    after = series[t != day(20)].copy()
+    at = (pd.to_datetime(after["time_utc"], utc=True) == day(10)) & (after["node_id"] == 7)
+    after.loc[at, "de_mm"] += 1.5
+    out = write_node_series(tmp_path / "b" / "node_series_2.gpkg", after, nodes, CRS,
+                            previous=prev)
+    whole = write_node_series(tmp_path / "c" / "node_series_2.gpkg", after, nodes, CRS)
+    pd.testing.assert_frame_equal(_layer_rows(out), _layer_rows(whole), check_exact=True)
+    n = len(nodes) * (len(DAYS) - 1)
+    assert _gpkg_counts(out) == _gpkg_counts(whole)
+    assert _gpkg_counts(out)[:4] == (n, n, n, 1) and len(_gpkg_counts(out)[4]) >= 6
+    assert _time_texts(out) == _time_texts(whole)
+    assert gpkg_user_version(out) == GPKG_USER_VERSION
+    assert _fids_of_day(out, 0) == kept                       # day 0 was not written again
+    assert prev.is_file()                                     # copied (move=False)
+    assert (out.parent / ".node_series_2.state.json").is_file()
+    # taken over: the previous file and its state are gone
+    again = write_node_series(tmp_path / "d" / "node_series_3.gpkg", series, nodes, CRS,
+                              previous=out, move=True)
+    assert not out.exists() and not (out.parent / ".node_series_2.state.json").exists()
+    pd.testing.assert_frame_equal(
+        _layer_rows(again),
+        _layer_rows(write_node_series(tmp_path / "e" / "s.gpkg", series, nodes, CRS)),
+        check_exact=True)
+    assert _time_texts(again) == _time_texts(tmp_path / "e" / "s.gpkg")
+
+
+def test_node_series_written_whole_when_the_previous_cannot_be_trusted(scene, tmp_path):
+    """Other node positions (a new surface epoch), a file changed since its fingerprints
+    were taken, or no fingerprints: the layer is written whole (equal to a fresh one)."""
+    import os
+
+    import pandas as pd
+
+    nodes, series, _, _ = scene
+    fresh = _layer_rows(write_node_series(tmp_path / "fresh.gpkg", series, nodes, CRS))
+    moved = nodes.assign(z=nodes["z"] + 0.5)
+    cases = {"positions": lambda p: None, "touched": lambda p: os.utime(p, ns=(1, 1)),
+             "no state": lambda p: (p.parent / f".{p.stem}.state.json").unlink()}
+    for name, spoil in cases.items():
+        prev = write_node_series(tmp_path / name / "node_series_1.gpkg", series,
+                                 moved if name == "positions" else nodes, CRS)
+        spoil(prev)
+        out = write_node_series(tmp_path / name / "node_series_2.gpkg", series, nodes, CRS,
+                                previous=prev)
+        pd.testing.assert_frame_equal(_layer_rows(out), fresh, check_exact=True, obj=name)
+        assert _fids_of_day(out, 0)[0] == 1, name           # a new file, not the old one
