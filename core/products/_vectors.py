@@ -149,9 +149,11 @@ def write_node_series(path, series, nodes, crs, layer: str = "node_series",
     the dates that are new or whose rows changed are written, those of dates that changed or
     are gone deleted, the others kept — a new day of an 18 MP record writes ~44 000 rows
     instead of nodes × dates. Which dates changed is known from a fingerprint of each date's
-    rows kept beside the file (``.<name>.state.json``); without it, or when the nodes'
-    positions, the CRS or the fields differ, the file is written whole. ``move``: take
-    ``previous`` over (it is removed after) instead of copying it.
+    rows kept beside the file (``.<name>.state.json``); without it, when the nodes'
+    positions, the CRS or the fields differ, or when more than half of the rows are to be
+    written again (the network pairing's solve moves every date's values a little each day),
+    the file is written whole. ``move``: take ``previous`` over (it is removed after)
+    instead of copying it.
     """
     import shutil
 
@@ -160,6 +162,14 @@ def write_node_series(path, series, nodes, crs, layer: str = "node_series",
     path = Path(path)
     state = _series_state(series, nodes, crs, layer)
     old = _read_series_state(previous, state) if previous is not None else None
+    dates = state["dates"]
+    if old is not None:
+        gone = [t for t, h in old["dates"].items() if dates.get(t) != h]
+        new = [t for t, h in dates.items() if old["dates"].get(t) != h]
+        # most rows to write again (the network solve moves every date a little): a whole
+        # write costs less than deleting and appending them
+        if 2 * sum(int(dates[t].rsplit(":", 1)[1]) for t in new) > len(series):
+            old = None
     if old is None:
         out = write_gpkg(path, {layer: node_series_frame(series, nodes, crs)})
         _index_time(out, layer)
@@ -172,9 +182,6 @@ def write_node_series(path, series, nodes, crs, layer: str = "node_series",
         else:
             shutil.copyfile(prev, tmp)
         try:
-            dates = state["dates"]
-            gone = [t for t, h in old["dates"].items() if dates.get(t) != h]
-            new = [t for t, h in dates.items() if old["dates"].get(t) != h]
             _delete_dates(tmp, layer, gone)
             if new:
                 keys = _date_keys(series["time_utc"])
@@ -197,9 +204,11 @@ def _date_keys(times) -> np.ndarray:
     (``YYYY-MM-DDTHH:MM:SS.sss``): the fingerprints' keys and the rows' time in the file."""
     import pandas as pd
 
-    t = pd.DatetimeIndex(pd.to_datetime(times, utc=True))
-    return np.asarray(t.strftime("%Y-%m-%dT%H:%M:%S.") + [f"{v:03d}" for v in
+    codes, uniq = pd.factorize(pd.to_datetime(pd.Series(times), utc=True))
+    t = pd.DatetimeIndex(uniq)                 # each date formatted once, not each row
+    text = np.asarray(t.strftime("%Y-%m-%dT%H:%M:%S.") + [f"{v:03d}" for v in
                                                           (t.microsecond // 1000)], dtype=str)
+    return text[codes] if len(codes) else np.zeros(0, dtype=str)
 
 
 def _series_state(series, nodes, crs, layer: str) -> dict:

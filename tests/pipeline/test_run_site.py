@@ -288,6 +288,53 @@ def test_a_daily_run_replaces_the_previous_runs_products(site_copy, capsys):
     assert "keep_products" in err and '"latest" or "all"' in err
 
 
+def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
+    """The next day's run, given the previous run's products (the node-series layer brought
+    up to date where only some dates changed, written whole here: each day's solve moves
+    every date a little), writes what ``diphorm export`` writes for the same record: every
+    layer row for row, every raster cell for cell, the CSVs and styles."""
+    import numpy as np
+    import pandas as pd
+    import rasterio
+
+    gpd = pytest.importorskip("geopandas")
+    _run_cli(site_copy, "--pairing", "reference", "--to", "2023-10-12")
+    capsys.readouterr()
+    _run_cli(site_copy, "--pairing", "reference", "--to", "2023-10-13")
+    run = Path(json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+               ["cameras"]["cam1"]["products"]["folder"])
+    assert (run / f".node_series_{run.name}.state.json").is_file()
+    out = site_copy / "exported"
+    assert main(["export", str(site_copy), "--out", str(out), "--json", "--quiet"]) == 0
+    ex = Path(json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+              ["products"]["cam1"]["folder"])
+    assert ex.name == run.name
+    names = sorted(p.name for p in run.iterdir() if not p.name.startswith("."))
+    assert names == sorted(p.name for p in ex.iterdir() if not p.name.startswith("."))
+    for name in names:
+        a, b = run / name, ex / name
+        if name.endswith(".gpkg"):
+            con = sqlite3.connect(a)
+            layers = [r[0] for r in con.execute("SELECT table_name FROM gpkg_contents WHERE "
+                                                "data_type = 'features'")]
+            con.close()
+            for layer in layers:
+                ga, gb = (gpd.read_file(f, layer=layer) for f in (a, b))
+                keys = [c for c in ("node_id", "time_utc", "roi", "level_mm")
+                        if c in ga.columns]
+                ga, gb = (g.sort_values(keys, kind="stable").reset_index(drop=True)
+                          for g in (ga, gb))
+                pd.testing.assert_frame_equal(pd.DataFrame(ga.drop(columns="geometry")),
+                                              pd.DataFrame(gb.drop(columns="geometry")),
+                                              check_exact=True, obj=f"{name}:{layer}")
+                assert list(ga.geometry.to_wkb()) == list(gb.geometry.to_wkb()), name
+        elif name.endswith(".tif"):
+            with rasterio.open(a) as ra, rasterio.open(b) as rb:
+                assert np.array_equal(ra.read(), rb.read()), name
+        elif name.endswith((".csv", ".qml")):
+            assert a.read_text() == b.read_text(), name
+
+
 def test_the_progress_moves_through_the_products_too(site_copy):
     """The bar goes up to 100 % without going back, and the products (the last stage, 15 s at
     18 MP) have its last tenth instead of sitting at 100 % without a move."""
