@@ -10,7 +10,10 @@ stabilisation, projection), the series update, and, separately, the products.
 
 The increment's stages (wall s between the lines of ``SITE/logs/run.log`` that start them) and
 the workers' CPU seconds per step (photos, stabilise, correlate, project; from the same log) are
-printed beside the whole: on a shared machine the CPU seconds are the figure to compare.
+printed beside the whole: on a shared machine the CPU seconds are the figure to compare. The
+products are then timed as the day's run writes them (a second ``diphorm run``, the series
+already written; the previous run's products at hand), each product's wall seconds from the
+run log's "products of CAM in …" line.
 
 ``--spacing PX`` rewrites the scaled site's ``[dic] spacing`` (default: the site's own; the
 bundled site's 20 px gives 44,118 grid nodes at 18 MP, the paper-like 40 px of the
@@ -164,6 +167,19 @@ def _log_stages(site: Path) -> tuple[dict, dict]:
     return wall, cpu
 
 
+def _log_products(site: Path) -> dict:
+    """``{product: wall s}`` of the last run's products (the run log's "products of CAM in …"
+    line; the first camera's)."""
+    import re
+
+    lines = (site / "logs" / "run.log").read_text(encoding="utf-8").splitlines()
+    found = [ln for ln in lines if re.search(r"products of \S+ in [0-9.]+ s: ", ln)]
+    if not found:
+        return {}
+    return {k: float(v) for k, v in (part.rsplit(" ", 1) for part in
+                                     found[-1].split(" s: ", 1)[1].split(", "))}
+
+
 def _spacing(site: Path):
     """The site's ``[dic] spacing`` (None when the table does not set it)."""
     from diphorm.core.site import load_site
@@ -207,16 +223,10 @@ def main(argv=None) -> int:
           + ", ".join(f"{k} {v:.2f}" for k, v in stages.items()))
     print("  the workers' CPU s over the pairs: "
           + ", ".join(f"{k} {v:.2f}" for k, v in worker_cpu.items()))
-    # the products of the whole record, as the run writes them after the series
-    t1 = time.perf_counter()
-    c1 = os.times()
-    out = subprocess.run([sys.executable, "-m", "diphorm.core.cli", "export", str(args.work),
-                          "--json", "--quiet"], capture_output=True, text=True)
-    wall_p = time.perf_counter() - t1
-    c2 = os.times()
-    cpu_p = (c2.children_user - c1.children_user) + (c2.children_system - c1.children_system)
-    if out.returncode != 0:
-        sys.stderr.write(out.stderr)
+    # the products of the whole record, as the day's run writes them after the series (the
+    # previous run's folder at hand: its node-series layer brought up to date where it can)
+    wall_p, _, cpu_p = _run(args.work, *common)
+    parts = _log_products(args.work)
     result = {"image": f"{W} x {H}", "days_before": args.days, "pairing": args.pairing,
               "spacing_px": _spacing(args.work), "nodes": nodes,
               "workers": args.workers, "increment_wall_s": round(wall, 2),
@@ -224,8 +234,12 @@ def main(argv=None) -> int:
               "increment_stages_wall_s": stages, "increment_worker_cpu_s": worker_cpu,
               "increment_load_avg_1min": load,
               "products_wall_s": round(wall_p, 2), "products_cpu_s": round(cpu_p, 2),
+              "products_breakdown_wall_s": parts,
               "load_avg_1min": os.getloadavg()[0]}
-    print(f"products (diphorm export): {wall_p:.1f} s wall, {cpu_p:.1f} CPU-s")
+    print(f"products (diphorm run, the series written already): {wall_p:.1f} s wall, "
+          f"{cpu_p:.1f} CPU-s")
+    print("  per product (wall s, from the run's log): "
+          + ", ".join(f"{k} {v:.2f}" for k, v in parts.items()))
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / "bench_daily_18mp.json").write_text(json.dumps(result, indent=2))
     return 0

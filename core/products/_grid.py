@@ -127,6 +127,7 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
     -------
     (k, rows, cols) float64, NaN where there is no value.
     """
+    from scipy.interpolate import LinearNDInterpolator
     from scipy.spatial import cKDTree
 
     x = np.asarray(x, np.float64)
@@ -155,13 +156,13 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
         tree = cKDTree(p)
         dist, near = tree.query(q)
         res = np.full((q.shape[0], len(layers)), np.nan)
-        # only the cells near a point: the others are left empty below anyway, and a cell
-        # outside the triangulation costs scipy a search of every triangle (at 18 MP most
-        # cells of the map raster: 8 s of 68 000 cells against 0.1 s for those near a node)
+        # only the cells near a point (the others are left empty below anyway): a quarter
+        # of the 18 MP map raster's cells, half of the image view's
         near_q = np.flatnonzero(dist <= max_distance)
         if good.sum() >= 3 and near_q.size:
             try:
-                res[near_q] = _linear_on_triangles(p, v, q[near_q])
+                res[near_q] = LinearNDInterpolator(p, v)(q[near_q]).reshape(near_q.size,
+                                                                          len(layers))
             except Exception:  # collinear points (scipy's QhullError): no triangles
                 pass
         # cells that contain a point (centre within half a cell diagonal) and lie outside
@@ -182,29 +183,6 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
             res[cell[pick]] = v[np.flatnonzero(inside)[pick]]
         for j, k in enumerate(layers):
             out[k] = res[:, j].reshape(grid.shape)
-    return out
-
-
-def _linear_on_triangles(p: np.ndarray, v: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Values ``v (n, k)`` at points ``p (n, 2)`` interpolated linearly at ``q (m, 2)`` on
-    their Delaunay triangulation (NaN outside it): the arithmetic of scipy's
-    ``LinearNDInterpolator`` (barycentric coordinates from the triangulation's affine
-    transforms, summed in the same order), without importing ``scipy.interpolate``
-    (~0.4 s of a daily run)."""
-    from scipy.spatial import Delaunay
-
-    tri = Delaunay(p)
-    s = tri.find_simplex(q)
-    out = np.full((q.shape[0], v.shape[1]), np.nan)
-    ok = s >= 0
-    T = tri.transform[s[ok]]                 # (m, 3, 2): inverse matrix and the origin
-    d = q[ok] - T[:, 2]
-    c0 = T[:, 0, 0] * d[:, 0] + T[:, 0, 1] * d[:, 1]
-    c1 = T[:, 1, 0] * d[:, 0] + T[:, 1, 1] * d[:, 1]
-    c2 = 1.0 - c0 - c1
-    corner = tri.simplices[s[ok]]
-    out[ok] = (c0[:, None] * v[corner[:, 0]] + c1[:, None] * v[corner[:, 1]]
-               + c2[:, None] * v[corner[:, 2]])
     return out
 
 
