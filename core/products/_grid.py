@@ -156,13 +156,9 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
         tree = cKDTree(p)
         dist, near = tree.query(q)
         res = np.full((q.shape[0], len(layers)), np.nan)
-        # only the cells near a point (the others are left empty below anyway): a quarter
-        # of the 18 MP map raster's cells, half of the image view's
-        near_q = np.flatnonzero(dist <= max_distance)
-        if good.sum() >= 3 and near_q.size:
+        if good.sum() >= 3:
             try:
-                res[near_q] = LinearNDInterpolator(p, v)(q[near_q]).reshape(near_q.size,
-                                                                          len(layers))
+                res = LinearNDInterpolator(p, v)(q).reshape(q.shape[0], len(layers))
             except Exception:  # collinear points (scipy's QhullError): no triangles
                 pass
         # cells that contain a point (centre within half a cell diagonal) and lie outside

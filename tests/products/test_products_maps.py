@@ -188,8 +188,8 @@ def test_node_series_layer_for_the_temporal_controller(scene, tmp_path):
 
 @pytest.mark.parametrize("layout", ["scattered", "lattice"])
 def test_interpolation_is_scipys_linear_interpolation_to_the_last_bit(layout):
-    """The cells are those of scipy's ``LinearNDInterpolator`` evaluated on every cell,
-    exactly (only the cells far from every node are skipped, and they are left empty):
+    """The cells are scipy's ``LinearNDInterpolator``'s exactly, the cells holding a point
+    outside the triangulation that point's value, none beyond ``max_distance``:
     scattered nodes, and nodes on a pixel lattice with a hole, whose cell centres fall on the
     triangles' edges; the grid reaches well beyond the nodes (cells outside the hull)."""
     from scipy.interpolate import LinearNDInterpolator
