@@ -286,7 +286,8 @@ def _rois(site, series, nodes, period, odir, tag):
     curves, fits = {}, {}
     t0 = series["time_utc"].min()
     # the ROIs' nodes alone (~4 000 of 44 000 at 18 MP), in arrays: every curve at once
-    series = series[series["node_id"].isin(membership["node_id"].unique())]
+    inside = series[series["node_id"].isin(membership["node_id"].unique())]
+    series = inside if len(inside) else series      # (no node in any ROI: no curve)
     for rid, c in roi_curves(_dense_series(series), membership).items():
         if c is None or len(c) < 3:     # no usable node in the ROI (all masked, θ, no data)
             continue
