@@ -25,7 +25,6 @@ __all__ = [
     "GPKG_VERSION",
     "GPKG_USER_VERSION",
     "NODES3D_LAYER",
-    "append_gpkg",
     "gpkg_user_version",
     "read_nodes3d_gpkg",
     "to_gpkg",
@@ -47,12 +46,6 @@ def to_gpkg(frame, path, layer: str) -> None:
     several calls build a multi-layer file. No temporary file: see :func:`write_gpkg`.
     """
     frame.to_file(path, driver="GPKG", layer=layer, VERSION=GPKG_VERSION)
-
-
-def append_gpkg(frame, path, layer: str) -> None:
-    """Append the rows of ``frame`` to the existing ``layer`` of the GeoPackage ``path`` (the
-    same fields; the spatial index and the feature count kept by GDAL). No temporary file."""
-    frame.to_file(path, driver="GPKG", layer=layer, mode="a")
 
 
 def gpkg_user_version(path) -> int:

@@ -84,15 +84,11 @@ def _with_node_positions(period, nodes):
 
 
 def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to=None,
-                camera: str | None = None, progress=None, previous=None,
-                move_previous: bool = False) -> dict:
+                camera: str | None = None, progress=None) -> dict:
     """Write the products of the record; returns ``{camera: {product: path or paths}}``.
 
     ``date_from`` / ``date_to``: local days (``datetime.date``) bounding the period; default the
-    whole record. ``previous``: a folder of earlier products of ``camera`` (the previous
-    daily run's) whose node-series layer is brought up to date instead of written whole
-    (:func:`~diphorm.core.products.write_node_series`); ``move_previous``: that file is
-    taken over (the folder is removed after) rather than copied.
+    whole record.
     """
     import pandas as pd
 
@@ -161,10 +157,8 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
             elif item == "series":
                 from ..products import write_node_series
 
-                res["series"] = str(write_node_series(
-                    odir / f"node_series_{tag}.gpkg", sub, nodes, site.crs,
-                    previous=_previous_file(previous, "node_series_*.gpkg"),
-                    move=move_previous))
+                res["series"] = str(write_node_series(odir / f"node_series_{tag}.gpkg", sub,
+                                                      nodes, site.crs))
             elif item == "rois" and site.rois:
                 res.update(_rois(site, sub, nodes, period, odir, tag))
             elif item == "compare" and site.targets:
@@ -181,14 +175,6 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
                  ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
         results[cam] = res
     return results
-
-
-def _previous_file(folder, pattern: str):
-    """The one file of ``folder`` matching ``pattern``, or None."""
-    if folder is None or not Path(folder).is_dir():
-        return None
-    found = sorted(Path(folder).glob(pattern))
-    return found[0] if len(found) == 1 else None
 
 
 def _bound(day, end: bool, tz):

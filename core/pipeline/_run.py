@@ -979,15 +979,12 @@ def _products(site, store, cams, report, say, progress=None) -> None:
         say(f"{cid}: products")
         part = None if progress is None else (
             lambda pct, n=n: progress((n + pct / 100.0) * 100.0 / len(cams)))
-        old = store.meta(f"products_folder:{cid}")
-        # the previous run's node-series layer is brought up to date, not written whole
-        prev = Path(site.root) / "products" / cid / old if old else None
         try:
-            files = export_site(site, store, camera=cid, progress=part, previous=prev,
-                                move_previous=not keep_all)
+            files = export_site(site, store, camera=cid, progress=part)
             report.cameras.setdefault(cid, {})["products"] = files.get(cid, {})
             new = files.get(cid, {}).get("folder")
             if new:
+                old = store.meta(f"products_folder:{cid}")
                 if old and not keep_all:
                     _remove_run_products(site, cid, old, new)
                 # after the old folder is gone: a run killed before this removes it again

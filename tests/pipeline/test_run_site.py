@@ -289,9 +289,7 @@ def test_a_daily_run_replaces_the_previous_runs_products(site_copy, capsys):
 
 
 def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
-    """The next day's run, given the previous run's products (the node-series layer brought
-    up to date where only some dates changed, written whole here: each day's solve moves
-    every date a little), writes what ``diphorm export`` writes for the same record: every
+    """The next day's run writes what ``diphorm export`` writes for the same record: every
     layer row for row, every raster cell for cell, the CSVs and styles."""
     import numpy as np
     import pandas as pd
@@ -303,7 +301,6 @@ def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
     _run_cli(site_copy, "--pairing", "reference", "--to", "2023-10-13")
     run = Path(json.loads(capsys.readouterr().out.strip().splitlines()[-1])
                ["cameras"]["cam1"]["products"]["folder"])
-    assert (run / f".node_series_{run.name}.state.json").is_file()
     out = site_copy / "exported"
     assert main(["export", str(site_copy), "--out", str(out), "--json", "--quiet"]) == 0
     ex = Path(json.loads(capsys.readouterr().out.strip().splitlines()[-1])
