@@ -184,3 +184,42 @@ def test_node_series_layer_for_the_temporal_controller(scene, tmp_path):
     n7 = nodes.set_index("node_id").loc[7]
     assert np.allclose(row[["de_mm", "dn_mm", "dz_mm"]].to_numpy()[0],
                        3.0 * field_mm([n7["x"]], [n7["y"]])[0])
+
+
+@pytest.mark.parametrize("layout", ["scattered", "lattice"])
+def test_interpolation_is_scipys_linear_interpolation_to_the_last_bit(layout):
+    """The cells are scipy's ``LinearNDInterpolator``'s exactly, the cells holding a point
+    outside the triangulation that point's value, none beyond ``max_distance``:
+    scattered nodes, and nodes on a pixel lattice with a hole, whose cell centres fall on the
+    triangles' edges; the grid reaches well beyond the nodes (cells outside the hull)."""
+    from scipy.interpolate import LinearNDInterpolator
+    from scipy.spatial import cKDTree
+
+    from diphorm.core.products import interpolate_to_grid
+
+    rng = np.random.default_rng(3)
+    if layout == "scattered":
+        xy = rng.uniform(0.0, 60.0, (400, 2))
+    else:
+        xy = np.mgrid[0:15, 0:12].reshape(2, -1).T * 4.0 + 0.5
+        xy = xy[rng.random(len(xy)) < 0.7]
+    vals = rng.normal(size=(2, len(xy)))
+    vals[1, ::7] = np.nan                          # a second pattern of points with a value
+    grid = Grid((-20.0, 0.5, 0.0, 80.0, 0.0, -0.5), (200, 200))
+    got = interpolate_to_grid(xy[:, 0], xy[:, 1], vals, grid, max_distance=6.0,
+                              exact_at_points=False)
+    X, Y = grid.centres()
+    q = np.column_stack([X.ravel(), Y.ravel()])
+    ox, oy = float(np.nanmean(xy[:, 0])), float(np.nanmean(xy[:, 1]))   # its local origin
+    for k in range(2):
+        good = np.isfinite(vals[k])
+        p = xy[good] - (ox, oy)
+        ref = LinearNDInterpolator(p, vals[k, good])(q - (ox, oy)).ravel()
+        dist, near = cKDTree(p).query(q - (ox, oy))
+        hole = ~np.isfinite(ref) & (dist <= grid.step * np.sqrt(0.5))
+        ref[hole] = vals[k, good][near[hole]]
+        ref[dist > 6.0] = np.nan
+        g = got[k].ravel()
+        assert np.array_equal(np.isnan(g), np.isnan(ref))
+        assert np.array_equal(g[np.isfinite(g)], ref[np.isfinite(ref)])
+        assert np.isfinite(g).sum() > 1000 and np.isnan(g).sum() > 1000
