@@ -114,12 +114,12 @@ class Texture:
         self.levels = self._pyramid(base)
 
     @property
-    def T1(self) -> np.ndarray:
+    def T1(self) -> np.ndarray:  # noqa: N802 (the rasters keep their names)
         """The first texture raster (nb, na), blurred by ``sigma_m`` (a view of level 0)."""
         return self.levels[0][0][..., 0]
 
     @property
-    def T2(self) -> np.ndarray:
+    def T2(self) -> np.ndarray:  # noqa: N802
         """The second texture raster (nb, na) (a view of level 0)."""
         return self.levels[0][0][..., 1]
 

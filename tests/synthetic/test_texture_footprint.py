@@ -13,7 +13,12 @@ import numpy as np
 import pytest
 
 from diphorm.core.synthetic._texture import (
-    MAX_TAPS, MINOR_SLACK, PSF_PX, TAP_SPACING, Texture, texture_jacobian,
+    MAX_TAPS,
+    MINOR_SLACK,
+    PSF_PX,
+    TAP_SPACING,
+    Texture,
+    texture_jacobian,
 )
 
 
