@@ -8,8 +8,10 @@ surface is ``{X0 + D(X0, t)}``; locally it is the tangent plane at ``X`` moved b
 is ``X0 = Xt − d``. ``d`` is evaluated at the material point by a fixed-point iteration
 (``d ← D(X0)``, two evaluations); with ``|∇D| ≲ 0.03`` and ``|d| ≤ 1 m`` the error of ``X0``
 is below 1 mm (and the tangent-plane step adds curvature·|d|² ≲ 0.5 mm on this terrain).
-The pixel then shows the texture, albedo and normal of ``X0`` (ground-fixed), lit by the sun
-with cast shadows (a shadow map of the heightfield toward the sun) and the sky.
+The pixel then shows the texture, albedo and normal of ``X0`` (ground-fixed; the texture
+integrated over the pixel's footprint on the ground, see :mod:`._texture`, the albedo and the
+normal point-sampled), lit by the sun with cast shadows (a shadow map of the heightfield toward
+the sun) and the sky.
 """
 
 from __future__ import annotations
@@ -330,7 +332,8 @@ class Scene:
         return out
 
     def prepare(self, ref: dict) -> None:
-        """Compute what every photo of pixel grid ``ref`` shares (before forking workers)."""
+        """Compute what every photo of pixel grid ``ref`` shares (before forking workers): the
+        surface terms at rest and the moving pixels' texture footprints."""
         self.ensure_texture()
         self._static_surface(ref)
         self.footprints(ref, moving=True)

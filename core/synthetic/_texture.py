@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from ._terrain import MATERIALS, fractal_noise
+from ._terrain import MATERIALS, bilinear, fractal_noise
 
 __all__ = ["Texture", "Footprints", "texture_jacobian", "ALBEDO", "PSF_PX"]
 
@@ -107,24 +107,24 @@ class Texture:
         t2 /= max(float(t2.std()), 1e-6)
         sigma = max(0.5, 0.7 * gsd_m / cell)  # ≈ 0.7 px: little energy left at Nyquist
         self.sigma_m = sigma * cell
-        base = np.stack([cv2.GaussianBlur(t1, (0, 0), sigma),
-                         cv2.GaussianBlur(t2, (0, 0), sigma)], axis=-1)
+        base = (cv2.GaussianBlur(t1, (0, 0), sigma), cv2.GaussianBlur(t2, (0, 0), sigma))
         del t1, t2
         self.shape = (nb, na)
         self.levels = self._pyramid(base)
 
     @property
     def T1(self) -> np.ndarray:  # noqa: N802 (the rasters keep their names)
-        """The first texture raster (nb, na), blurred by ``sigma_m`` (a view of level 0)."""
-        return self.levels[0][0][..., 0]
+        """The first texture raster (nb, na), blurred by ``sigma_m`` (level 0's)."""
+        return self.levels[0][0][0]
 
     @property
     def T2(self) -> np.ndarray:  # noqa: N802
-        """The second texture raster (nb, na) (a view of level 0)."""
-        return self.levels[0][0][..., 1]
+        """The second texture raster (nb, na) (level 0's)."""
+        return self.levels[0][0][1]
 
-    def _pyramid(self, base: np.ndarray) -> list:
-        """Levels ``(grid (rows, cols, 2) float32, cell m)`` of variance ``σ0² 2^l``.
+    def _pyramid(self, base: tuple) -> list:
+        """Levels ``((T1, T2) (rows, cols) float32, cell m)`` of variance ``σ0² 2^l`` from
+        level 0's rasters ``base``.
 
         Level ``l`` is level ``l − 1`` blurred by its own σ (variances add: ``σ0² 2^(l−1)``
         more) and, for even ``l``, subsampled by 2 from the same origin, so that σ stays at
@@ -135,13 +135,13 @@ class Texture:
         levels = [(base, self.cell)]
         for lev in range(1, LEVELS):
             prev, cell = levels[-1]
-            if min(prev.shape[:2]) < 8:
+            if min(prev[0].shape) < 8:
                 break
             sigma_prev = self.sigma_m * 2.0 ** ((lev - 1) / 2.0)
-            grid = cv2.GaussianBlur(prev, (0, 0), sigma_prev / cell)
+            grids = [cv2.GaussianBlur(g, (0, 0), sigma_prev / cell) for g in prev]
             if lev % 2 == 0:
-                grid, cell = np.ascontiguousarray(grid[::2, ::2]), 2.0 * cell
-            levels.append((grid, cell))
+                grids, cell = [np.ascontiguousarray(g[::2, ::2]) for g in grids], 2.0 * cell
+            levels.append((tuple(grids), cell))
         return levels
 
     def _boulders(self, t1: np.ndarray, rng, gsd_m: float) -> None:
@@ -182,14 +182,13 @@ class Texture:
         """
         a, b = self.coords(X0)
         if footprints is None:
-            v = self._bilinear(0, a, b)
-            return v[:, 0], v[:, 1]
+            return self._point(a, b)
         if footprints.n != len(a):
             raise ValueError(f"Texture.sample: {len(a)} points but footprints of "
                              f"{footprints.n} pixels")
         out = np.empty((len(a), 2))
         p = footprints.point
-        out[p] = self._bilinear(0, a[p], b[p])
+        out[p, 0], out[p, 1] = self._point(a[p], b[p])
         for lev, pix, start, da, db, w0, w1 in footprints.groups:
             aa, bb = a[pix] + da.astype(np.float64), b[pix] + db.astype(np.float64)
             v = self._lookup(lev, aa, bb) * w0[:, None]
@@ -199,39 +198,24 @@ class Texture:
             out[pix[start]] = np.add.reduceat(v, start, axis=0)
         return out[:, 0], out[:, 1]
 
+    def _point(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """T1 and T2 at (a, b), bilinear (the point sample)."""
+        return (bilinear(self.T1, self.a0, self.b0, self.cell, a, b),
+                bilinear(self.T2, self.a0, self.b0, self.cell, a, b))
+
     def _lookup(self, lev: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """As :meth:`_bilinear` (exact float64 weights, borders clamped) through
-        ``scipy.ndimage.map_coordinates``, ~5× faster: the filtered taps' lookup."""
+        """Both rasters of pyramid level ``lev`` at (a, b): (N, 2) float64, bilinear with
+        exact float64 weights and clamped borders (``scipy.ndimage.map_coordinates``, ~3× as
+        fast as :func:`._terrain.bilinear`): the filtered taps' lookup."""
         from scipy.ndimage import map_coordinates
 
-        grid, cell = self.levels[min(lev, len(self.levels) - 1)]
+        grids, cell = self.levels[min(lev, len(self.levels) - 1)]
         rc = np.stack([(b - self.b0) / cell, (a - self.a0) / cell])
         out = np.empty((len(a), 2))
         for ch in (0, 1):
-            out[:, ch] = map_coordinates(grid[..., ch], rc, order=1, mode="nearest",
+            out[:, ch] = map_coordinates(grids[ch], rc, order=1, mode="nearest",
                                          output=np.float64)
         return out
-
-    def _bilinear(self, lev: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Both rasters of pyramid level ``lev`` at (a, b), bilinear: (N, 2) float64 (the
-        arithmetic of :func:`._terrain.bilinear`, so level 0 matches it bit for bit)."""
-        grid, cell = self.levels[min(lev, len(self.levels) - 1)]
-        ny, nx = grid.shape[:2]
-        fx = (np.asarray(a, dtype=np.float64) - self.a0) / cell
-        fy = (np.asarray(b, dtype=np.float64) - self.b0) / cell
-        j = np.clip(np.floor(fx).astype(np.int64), 0, nx - 2)
-        i = np.clip(np.floor(fy).astype(np.int64), 0, ny - 2)
-        tx = np.clip(fx - j, 0.0, 1.0)[:, None]
-        ty = np.clip(fy - i, 0.0, 1.0)[:, None]
-        flat = grid.reshape(-1, 2)
-        k = i * nx + j
-        g00 = flat[k].astype(np.float64)
-        g01 = flat[k + 1].astype(np.float64)
-        g10 = flat[k + nx].astype(np.float64)
-        g11 = flat[k + nx + 1].astype(np.float64)
-        lo = g00 + (g01 - g00) * tx
-        hi = g10 + (g11 - g10) * tx
-        return lo + (hi - lo) * ty
 
     def footprints(self, jac: np.ndarray, psf_px: float = PSF_PX) -> Footprints:
         """The sampling plan of pixels with texture Jacobians ``jac`` (N, 2, 2).

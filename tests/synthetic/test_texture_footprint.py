@@ -48,8 +48,8 @@ def _sinusoid_texture(k, sigma0=0.14, cell=0.05, size_m=60.0):
     b, a = np.mgrid[0:n, 0:n] * cell
     amp = math.exp(-2 * math.pi ** 2 * sigma0 ** 2 * (k @ k))
     phase = 2 * math.pi * (k[0] * a + k[1] * b)
-    base = np.stack([amp * np.cos(phase), amp * np.sin(phase)], axis=-1).astype(np.float32)
-    tex.shape = base.shape[:2]
+    base = ((amp * np.cos(phase)).astype(np.float32), (amp * np.sin(phase)).astype(np.float32))
+    tex.shape = base[0].shape
     tex.levels = tex._pyramid(base)
     return tex
 
