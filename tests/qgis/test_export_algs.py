@@ -180,10 +180,15 @@ def test_export_products_writes_opens_and_loads_styled(ran_site, store_counts, t
 
 
 def test_export_of_one_product_and_a_period(run_alg, ran_site, store_counts, tmp_path):
-    """WHAT = arrows only, the period of one local day (11 October, whose photo is at 11:30
-    UTC): only the arrows are written, each from the node's last photo before the period
-    (10 October 08:30 UTC, the core's rule) to that photo; nothing is loaded without a
-    project (processing.run, qgis_process)."""
+    """WHAT = arrows only, the period of one local day (11 October, two rainy photos both
+    rated 3: the store's selection names the day's photo): only the arrows are written, each
+    from the node's last photo before the period (10 October 08:30 UTC, the core's rule) to
+    that photo; nothing is loaded without a project (processing.run, qgis_process)."""
+    con = sqlite3.connect(ran_site.parent / "diphorm.gpkg")
+    (day_photo,) = con.execute(
+        "SELECT i.time_utc FROM selections s JOIN images i ON i.id = s.image_id "
+        "WHERE s.day = '2023-10-11' AND s.rank = 0").fetchone()
+    con.close()
     out = tmp_path / "out"
     res = run_alg("diphorm:exportproducts", {
         "SITE": str(ran_site), "OUTPUT_FOLDER": str(out), "WHAT": [1],
@@ -200,7 +205,8 @@ def test_export_of_one_product_and_a_period(run_alg, ran_site, store_counts, tmp
     drawn = [f for f in a["features"] if f["points"]]
     assert drawn
     fmt = "yyyy-MM-ddTHH:mm"
-    assert {f["date_to"].toUTC().toString(fmt) for f in drawn} == {"2023-10-11T11:30"}
+    assert day_photo[:10] == "2023-10-11"
+    assert {f["date_to"].toUTC().toString(fmt) for f in drawn} == {day_photo[:16]}
     assert {f["date_from"].toUTC().toString(fmt) for f in drawn} == {"2023-10-10T08:30"}
 
 
