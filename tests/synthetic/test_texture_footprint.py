@@ -86,10 +86,10 @@ def _expected_covariance(jac, sigma0):
 def test_footprint_filter_is_the_analytic_gaussian_integral(across, along, angle, wavelength_m):
     """The filtered sample of a sinusoid equals its analytic Gaussian integral.
 
-    Tolerance 0.015 of the sinusoid's unit amplitude: the bilinear lookup's own low-pass
-    (sinc² of the cell, ≤ 0.6 % at 1.5 m and a cell of 0.1 m, ≤ 2 % at the coarser levels'
-    cells) and the tap comb's Gaussian approximation (its discrete weights match the variance
-    exactly, the fourth moment to a few %)."""
+    Tolerance 0.01 of the sinusoid's unit amplitude (≤ 0.004 measured): the bilinear lookup's
+    own low-pass (≤ 0.6 % at 1.5 m and a cell of 0.05 m; the coarser levels' cells grow with
+    their blur) and the taps' Gaussian approximation (Gauss–Hermite: exact to the fifth
+    moment; the sampled Gaussian: variance exact, fourth moment within 1 %)."""
     sigma0 = 0.14
     k = np.array([math.cos(0.7), math.sin(0.7)]) / wavelength_m      # cycles per metre
     tex = _sinusoid_texture(k, sigma0)
@@ -103,8 +103,8 @@ def test_footprint_filter_is_the_analytic_gaussian_integral(across, along, angle
     cov = _expected_covariance(jac, sigma0)
     att = math.exp(-2 * math.pi ** 2 * (k @ cov @ k))
     phase = 2 * math.pi * (k[0] * a + k[1] * b)
-    np.testing.assert_allclose(got_c, att * np.cos(phase), atol=0.015)
-    np.testing.assert_allclose(got_s, att * np.sin(phase), atol=0.015)
+    np.testing.assert_allclose(got_c, att * np.cos(phase), atol=0.01)
+    np.testing.assert_allclose(got_s, att * np.sin(phase), atol=0.01)
     if PSF_PX * max(across, along) <= sigma0:
         assert len(fp.point) == len(a) and not fp.groups
         point_c, _ = tex.sample(_points(a, b))
@@ -114,9 +114,10 @@ def test_footprint_filter_is_the_analytic_gaussian_integral(across, along, angle
 def test_footprint_filter_matches_quadrature_of_a_random_texture():
     """On the generator's own texture (octaves and boulders), the filtered sample equals the
     Gaussian integral of the unfiltered raster over the footprint's extra covariance (a
-    61 × 61 quadrature in the footprint's eigenbasis), to 3 % of the texture's std (the
-    bilinear lookups of the coarser levels and the tap comb), where the point sample differs
-    from it by far more (aliasing: the footprint is 10× the texture's blur along the slope)."""
+    61 × 61 quadrature in the footprint's eigenbasis), to 2 % of the texture's std (1.0 %
+    measured: the bilinear lookups of the coarser levels and the tap comb), where the point
+    sample differs from it by 140 % (aliasing: the footprint is 10× the texture's blur along
+    the slope)."""
     tex = Texture(FlatProfile(), (0.0, 0.0), (40.0, 40.0), gsd_m=0.2, seed=3)
     s0 = tex.sigma_m
     jac = _grazing_jacobian(0.2, 2.0, 30.0)
@@ -136,7 +137,7 @@ def test_footprint_filter_matches_quadrature_of_a_random_texture():
     point = tex.sample(_points(a, b))[0]
     scale = float(tex.T1.std())
     err = np.abs(got - ref).max() / scale
-    assert err <= 0.03, err
+    assert err <= 0.02, err
     assert np.abs(point - ref).max() / scale > 10 * err
 
 
