@@ -10,23 +10,20 @@ nodes with θ < 70°) and one interval, three px displacements are compared:
   translation-only match of a patch whose pixels move by p_i measures
   ``(Σ ∇f∇fᵀ)⁻¹ Σ ∇f∇fᵀ p_i``);
 * **measured** — ``match_grid`` between two clean diffuse renders of the undistorted image (no
-  weather, no light change, no noise, no JPEG): one ray per pixel with the texture
-  point-sampled (**point**: the renderer before its footprint filter), one ray per pixel with
-  the texture integrated over the pixel's footprint (**filtered**: as the site renders its
-  photos now) and point-sampled ``--ss``×``--ss`` rays averaged (the pixel's area integrated, as
-  a sensor does), each with and without the run's shading removal (σ ``--shading`` px).
+  weather, no light change, no noise, no JPEG), once as the site renders its photos (one ray per
+  pixel: the texture is point-sampled) and once supersampled ``--ss``×``--ss`` and averaged
+  (the pixel's area integrated, as a sensor does), each with and without the run's shading
+  removal (σ ``--shading`` px).
 
 The measured against the patch value is the correlation's own error; the patch against the
 centre value is what a 40 px patch cannot resolve (the true px motion varies across it); the
-point-sampled (and the filtered) against the supersampled measurement is the renderer's
-aliasing.
+point-sampled against the supersampled measurement is the renderer's aliasing.
 
 Usage: python benchmarks/patch_vs_centre.py SITE [--roi ROI1] [--ss 3] [--days 17]
        [--cache renders.npz]
 A run of the bundled site's store is needed (``scripts/demo``: its nodes). The supersampled
 renders take ~9× the photo's rendering time each (≈ 3–7 min for the bundled site on this
-machine); ``--cache`` keeps them (a cache without the filtered pair, ``f0``/``f1``, gets them
-added). Prints a table; writes benchmarks/results/patch_vs_centre.json.
+machine); ``--cache`` keeps them. Prints a table; writes benchmarks/results/patch_vs_centre.json.
 """
 
 from __future__ import annotations
@@ -52,24 +49,14 @@ def _renders(site: Path, t0, t1, ss: int, cache: Path | None):
     from diphorm.core.synthetic._render import Scene
     from diphorm.core.synthetic._truth import params_of
 
-    out = {}
     if cache is not None and cache.is_file():
         d = np.load(cache)
-        out = {k: d[k] for k in d.files}
-        if {"g0", "g1", "h0", "h1", "f0", "f1"} <= set(out):
-            return out
+        return {k: d[k] for k in d.files}
     params = params_of(site)
     scene = site_model(params).scene
     cam = scene.camera
-    if "f0" not in out:                  # a cache of the point-sampled renderer's renders only
-        out["f0"] = scene.render_grey(t0, distorted=False)
-        out["f1"] = scene.render_grey(t1, distorted=False)
-        if "g0" in out:
-            np.savez(cache, **out)
-            return out
-    scene.footprint_filter = False
-    out["g0"] = scene.render_grey(t0, distorted=False)
-    out["g1"] = scene.render_grey(t1, distorted=False)
+    out = {"g0": scene.render_grey(t0, distorted=False),
+           "g1": scene.render_grey(t1, distorted=False)}
     K = cam.K.copy()
     K[0, 0] *= ss
     K[1, 1] *= ss
@@ -78,7 +65,6 @@ def _renders(site: Path, t0, t1, ss: int, cache: Path | None):
     big = PinholeCamera(K=K, dist=cam.dist, R=cam.R, C=cam.C, width=ss * cam.width,
                         height=ss * cam.height)
     fine = Scene(params, scene.terrain, big, scene.latlon, scene.gamma_deg)
-    fine.footprint_filter = False               # 9 point samples per pixel, averaged
     scene.ensure_texture()
     fine.texture, fine.gsd_median_m = scene.texture, scene.gsd_median_m    # the same ground
     for k, t in (("h0", t0), ("h1", t1)):
@@ -109,7 +95,7 @@ def main(argv=None) -> int:
     ap.add_argument("--ss", type=int, default=3, help="supersampling factor per axis")
     ap.add_argument("--days", type=float, default=17.0, help="interval, days")
     ap.add_argument("--shading", type=float, default=2.0, help="shading removal σ, px")
-    ap.add_argument("--cache", type=Path, default=None, help="npz keeping the six renders")
+    ap.add_argument("--cache", type=Path, default=None, help="npz keeping the four renders")
     args = ap.parse_args(argv)
 
     from diphorm.core.dic import DicParams, match_grid
@@ -139,8 +125,7 @@ def main(argv=None) -> int:
     p = DicParams(patch=40, spacing=20, search=6)
     scale = 200.0 / float(np.percentile(R["g0"], 99))   # radiance → grey levels
     measured = {}
-    for name, a, b in (("point", "g0", "g1"), ("filtered", "f0", "f1"),
-                       (f"ss{args.ss}", "h0", "h1")):
+    for name, a, b in (("point", "g0", "g1"), (f"ss{args.ss}", "h0", "h1")):
         for sh in (0.0, args.shading):
             A, B = R[a] * scale, R[b] * scale
             if sh:
@@ -189,9 +174,7 @@ def main(argv=None) -> int:
     for k in ("vs_centre_pct", "vs_patch_pct"):
         print(f"  {k.split('_')[1]:<22}" + "  ".join(f"{summary[c][k]:+14.1f}" for c in cols))
     print(f"(shading: the run's shading removal, σ {args.shading:g} px; ss{args.ss}: "
-          f"{args.ss}×{args.ss} rays per pixel averaged; point: one ray per pixel, the texture "
-          "point-sampled (the renderer before its footprint filter); filtered: one ray per "
-          "pixel, the texture integrated over the pixel's footprint, as the site now)")
+          f"{args.ss}×{args.ss} rays per pixel averaged; point: one ray per pixel, as the site)")
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / "patch_vs_centre.json").write_text(json.dumps(
         {"roi": args.roi, "from": t0.isoformat(), "days": args.days, "ss": args.ss,

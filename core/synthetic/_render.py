@@ -8,10 +8,8 @@ surface is ``{X0 + D(X0, t)}``; locally it is the tangent plane at ``X`` moved b
 is ``X0 = Xt − d``. ``d`` is evaluated at the material point by a fixed-point iteration
 (``d ← D(X0)``, two evaluations); with ``|∇D| ≲ 0.03`` and ``|d| ≤ 1 m`` the error of ``X0``
 is below 1 mm (and the tangent-plane step adds curvature·|d|² ≲ 0.5 mm on this terrain).
-The pixel then shows the texture, albedo and normal of ``X0`` (ground-fixed; the texture
-integrated over the pixel's footprint on the ground, see :mod:`._texture`, the albedo and the
-normal point-sampled), lit by the sun with cast shadows (a shadow map of the heightfield toward
-the sun) and the sky.
+The pixel then shows the texture, albedo and normal of ``X0`` (ground-fixed), lit by the sun
+with cast shadows (a shadow map of the heightfield toward the sun) and the sky.
 """
 
 from __future__ import annotations
@@ -24,7 +22,7 @@ from ._geometry import cast_rays, warm_start
 from ._motion import displacement_local
 from ._sun import sun_position
 from ._terrain import MATERIALS, bilinear, smoothstep
-from ._texture import ALBEDO, CONTRAST, texture_jacobian
+from ._texture import ALBEDO, CONTRAST
 
 __all__ = ["Scene", "Conditions"]
 
@@ -68,9 +66,6 @@ class Scene:
         self._refs: dict = {}
         self._shadow_cache: dict = {}
         self.texture = None
-        #: Integrate the texture over each pixel's footprint (:meth:`footprints`); False:
-        #: one point sample per pixel (the renderer before issue 10's anti-aliasing).
-        self.footprint_filter = True
         self.t_collapse = (params.days_since_t0(params.collapse_time)
                            if params.collapse_time is not None else None)
 
@@ -332,11 +327,9 @@ class Scene:
         return out
 
     def prepare(self, ref: dict) -> None:
-        """Compute what every photo of pixel grid ``ref`` shares (before forking workers): the
-        surface terms at rest and the moving pixels' texture footprints."""
+        """Compute what every photo of pixel grid ``ref`` shares (before forking workers)."""
         self.ensure_texture()
         self._static_surface(ref)
-        self.footprints(ref, moving=True)
 
     def _static_surface(self, ref: dict) -> dict:
         """Per pixel grid, the surface terms of every hit pixel at rest (float32, cached):
@@ -346,8 +339,7 @@ class Scene:
             return ref["static"]
         epoch, hit = ref["epoch"], ref["hit"]
         Xs = ref["X"][hit]
-        st = self._surface_terms(Xs, epoch, self.footprints(ref))
-        ref.pop("footprints", None)           # used once (the moving pixels keep theirs)
+        st = self._surface_terms(Xs, epoch)
         st["veg_idx"] = np.flatnonzero(st["veg"] > 0)
         x0, y0, step, _, _ = self.shadow_grid(epoch)
         H, W = self.camera.height, self.camera.width
@@ -360,45 +352,10 @@ class Scene:
         ref["static"] = st
         return st
 
-    def footprints(self, ref: dict, moving: bool = False):
-        """The texture's sampling plan (:meth:`._texture.Texture.footprints`) of the hit
-        pixels of pixel grid ``ref`` (or of its moving pixels only), or None (point samples)
-        when :attr:`footprint_filter` is off. Cached.
-
-        A pixel's Jacobian ``∂(a, b)/∂(x, y)`` is the finite difference of its neighbours'
-        texture coordinates at rest (:func:`._texture.texture_jacobian`, which handles the
-        occlusion edges); the motion's gradient (≲ 0.03) would change it by ≲ 3 %, so the
-        moving pixels keep their plan at rest.
-        """
-        if not self.footprint_filter:
-            return None
-        key = "footprints_moving" if moving else "footprints"
-        if key in ref:
-            return ref[key]
-        if "jac_ab" not in ref:
-            ref["jac_ab"] = self._texture_jacobian(ref)
-        jac = ref["jac_ab"]
-        if moving:
-            if "moving" not in ref:
-                self.moving_state(ref, 0.0)
-            jac = jac[ref["moving"]]
-        ref[key] = self.texture.footprints(jac)
-        return ref[key]
-
-    def _texture_jacobian(self, ref: dict) -> np.ndarray:
-        """``∂(a, b)/∂(x, y)`` (m/px) of every hit pixel of ``ref``: (N_hit, 2, 2) float32."""
-        H, W = self.camera.height, self.camera.width
-        hit = ref["hit"]
-        ab = np.full((H * W, 2), np.nan)
-        a, b = self.texture.coords(ref["X"][hit])
-        ab[hit, 0], ab[hit, 1] = a, b
-        return texture_jacobian(ab.reshape(H, W, 2)).reshape(H * W, 2, 2)[hit]
-
-    def _surface_terms(self, X0: np.ndarray, epoch: int, footprints=None) -> dict:
-        """Surface terms (float32) of material points ``X0`` (N, 3) seen by N pixels whose
-        texture ``footprints`` are given (None: point samples): see _static_surface."""
+    def _surface_terms(self, X0: np.ndarray, epoch: int) -> dict:
+        """Surface terms (float32) of material points ``X0`` (N, 3): see _static_surface."""
         T = self.terrain
-        t1, t2 = self.texture.sample(X0, footprints)
+        t1, t2 = self.texture.sample(X0)
         props = self.surface_props(X0, epoch)
         n = T.normal(X0[:, 0], X0[:, 1], epoch)
         f32 = np.float32
@@ -447,7 +404,7 @@ class Scene:
         mx, my = st["shadow_maps"]
         moved = X0m is not None
         if moved:
-            sm = self._surface_terms(X0m, epoch, self.footprints(ref, moving=True))
+            sm = self._surface_terms(X0m, epoch)
             lum[mv] = self._lum(sm, ph, idx=True)
             rgb0, n, amb = rgb0.copy(), n.copy(), amb.copy()
             rgb0[mv], n[mv], amb[mv] = sm["rgb0"], sm["n"], sm["amb"]

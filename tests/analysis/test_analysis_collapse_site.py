@@ -76,14 +76,9 @@ def test_the_collapse_is_found_on_its_day_where_it_happened(photos, with_ratings
     assert e.time_before_utc < tc
     scar = photos["scar"]
     iou = (e.mask & scar).sum() / (e.mask | scar).sum()
-    precision = (e.mask & scar).sum() / e.mask.sum()
     # at the detector's working resolution (the photo's width here) the region follows the
-    # scar's outline, inside it; 0.25 leaves room for its smoothing and for the scar's dark
-    # rim: since the renderer integrates each pixel's footprint (issue 10), the texture of
-    # these 320 px photos (footprints of 1–3 m along the slope) is softer and the region
-    # shrinks to the scar's core (IoU 0.35 → 0.26, every pixel of it in the scar)
-    assert iou > 0.25, iou
-    assert precision > 0.8, precision
+    # scar's outline; 0.3 leaves room for its smoothing and for the scar's dark rim
+    assert iou > 0.3, iou
 
 
 def test_a_snow_week_alone_does_not_alarm_even_unrated(photos):
