@@ -100,7 +100,7 @@ def test_the_last_dates_without_data_continue_the_last_velocity(lost, rng):
     bridge the gap: 18 MP site, a node lost for its last 2 dates of 16): constant velocity, so
     the continuation is exact, and σ stays the size of the measured dates'. Before, two or
     more such dates made the normal matrix singular (the continued velocity was free):
-    values off by metres and σ ≈ 5·10⁸ mm."""
+    arbitrary values and σ ≈ 5·10⁸ mm."""
     t = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 7.0, 8.0, 15.0])
     vel = np.array([[3.0, -2.0, 1.0], [1.0, 1.0, -1.0]])
     truth = (t - t[0])[:, None, None] * vel[None]
