@@ -98,7 +98,7 @@ def test_a_filtered_pair_is_interpolated_in_time_and_flagged(rng):
 def test_the_last_dates_without_data_continue_the_last_velocity(lost, rng):
     """A node whose pairs fail on the record's last ``lost`` dates (a network whose long pairs
     bridge the gap: 18 MP site, a node lost for its last 2 dates of 16): constant velocity, so
-    the continuation is exact, and σ stays the size of the measured dates'. Before, two or
+    the continuation is exact, and σ grows to a few times the measured dates'. Before, two or
     more such dates made the normal matrix singular (the continued velocity was free):
     arbitrary values and σ ≈ 5·10⁸ mm."""
     t = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 7.0, 8.0, 15.0])
