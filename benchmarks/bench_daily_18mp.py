@@ -12,8 +12,7 @@ The increment's stages (wall s between the lines of ``SITE/logs/run.log`` that s
 the workers' CPU seconds per step (photos, stabilise, correlate, project; from the same log) are
 printed beside the whole: on a shared machine the CPU seconds are the figure to compare. The
 products are then timed as the day's run writes them (a second ``diphorm run``, the series
-already written; the previous run's products at hand), each product's wall seconds from the
-run log's "products of CAM in …" line.
+already written), each product's wall seconds from the run log's "products of CAM in …" line.
 
 ``--spacing PX`` rewrites the scaled site's ``[dic] spacing`` (default: the site's own; the
 bundled site's 20 px gives 44,118 grid nodes at 18 MP, the paper-like 40 px of the
@@ -223,8 +222,8 @@ def main(argv=None) -> int:
           + ", ".join(f"{k} {v:.2f}" for k, v in stages.items()))
     print("  the workers' CPU s over the pairs: "
           + ", ".join(f"{k} {v:.2f}" for k, v in worker_cpu.items()))
-    # the products of the whole record, as the day's run writes them after the series (the
-    # previous run's folder at hand: its node-series layer brought up to date where it can)
+    # the products of the whole record, as the day's run writes them after the series (a run
+    # whose series is written already writes only the products it has not written for it)
     wall_p, _, cpu_p = _run(args.work, *common)
     parts = _log_products(args.work)
     result = {"image": f"{W} x {H}", "days_before": args.days, "pairing": args.pairing,

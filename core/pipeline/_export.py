@@ -292,28 +292,19 @@ def _rois(site, series, nodes, period, odir, tag):
 def _dense_series(series) -> dict:
     """A series frame as the arrays over (date, node) of
     :func:`~diphorm.core.store._monitoring.series_grid` (what
-    :func:`~diphorm.core.analysis.roi_curves` takes)."""
+    :func:`~diphorm.core.analysis.roi_curves` takes), ``times`` as UTC timestamps."""
     import pandas as pd
 
-    times, ti = np.unique(pd.to_datetime(series["time_utc"], utc=True).to_numpy(),
-                          return_inverse=True)
-    ids, ni = np.unique(series["node_id"].to_numpy(np.int64), return_inverse=True)
-    at = (ti.ravel(), ni.ravel())
-    T, M = times.size, ids.size
-
-    def dense(values, fill, dtype):
-        out = np.full((T, M) + np.shape(values)[1:], fill, dtype=dtype)
-        out[at] = values
-        return out
+    from ..store._monitoring import dense_grid
 
     restart = series["restart"] if "restart" in series.columns else np.zeros(len(series))
-    return {"times": pd.to_datetime(times, utc=True), "node_id": ids,
-            "disp": dense(series[["de_mm", "dn_mm", "dz_mm"]].to_numpy(np.float64), np.nan,
-                          np.float64),
-            "mag": dense(series["mag_mm"].to_numpy(np.float64), np.nan, np.float64),
-            "status": dense(series["status"].to_numpy(str), "", "U16"),
-            "restart": dense(np.asarray(restart, bool), False, bool),
-            "present": dense(np.ones(len(series), bool), False, bool)}
+    grid, _ = dense_grid(series["node_id"].to_numpy(np.int64),
+                         pd.to_datetime(series["time_utc"], utc=True).to_numpy(),
+                         series[["de_mm", "dn_mm", "dz_mm"]].to_numpy(np.float64),
+                         series["mag_mm"].to_numpy(np.float64), series["status"].to_numpy(str),
+                         np.asarray(restart, bool))
+    grid["times"] = pd.to_datetime(grid["times"], utc=True)
+    return grid
 
 
 def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=None,

@@ -211,9 +211,7 @@ def pair_arrays(store, pair_ids, n_nodes: int, with_ncc: bool = False, known=Non
     and the values of some nodes only.
     """
     c = coded_pair_arrays(store, pair_ids, n_nodes, known=known, cache_dir=cache_dir)
-    status = c.vocab.astype("U16")[c.codes] if c.vocab.size else \
-        _np.full(c.codes.shape, "missing", dtype="U16")
-    out = (status, c.d_mm, c.sigma_mm)
+    out = (c.vocab.astype("U16")[c.codes], c.d_mm, c.sigma_mm)   # ("missing" is always in vocab)
     return (*out, c.ncc) if with_ncc else out
 
 
@@ -571,24 +569,37 @@ def series_grid(store, camera: str, node_ids) -> dict:
                 "mag": z, "status": _np.zeros((0, 0), "U16"), "restart": z.astype(bool),
                 "present": z.astype(bool), "epoch": _np.zeros((0, 0), object)}
     node, tim, de, dn, dz, mag, status, restart, epoch = zip(*rows)
-    times, ti = _np.unique(_np.array(tim, dtype=str), return_inverse=True)
-    ids, ni = _np.unique(_np.array(node, dtype=_np.int64), return_inverse=True)
+    grid, at = dense_grid(_np.array(node, dtype=_np.int64), _np.array(tim, dtype=str),
+                          _np.array([de, dn, dz], dtype=_np.float64).T,      # NULL → NaN
+                          _np.array(mag, dtype=_np.float64), _np.array(status, dtype="U16"),
+                          _np.array(restart, dtype=_np.int64) != 0)
+    ep = _np.full(grid["mag"].shape, "", dtype=object)
+    ep[at] = epoch
+    grid["times"] = grid["times"].tolist()
+    grid["epoch"] = ep
+    return grid
+
+
+def dense_grid(node_id, time, disp, mag, status, restart) -> tuple[dict, tuple]:
+    """Series rows (one per node and date: ``node_id (R,)``, ``time (R,)``, ``disp (R, 3)``
+    mm east/north/up, ``mag``, ``status``, ``restart (R,)``) as the dense arrays over (date,
+    node) of :func:`series_grid`: ``times (T,)`` the distinct times in order (as given),
+    ``node_id (M,)`` ascending, ``disp (T, M, 3)`` and ``mag (T, M)`` NaN, ``status (T, M)``
+    ``""`` and ``restart`` False where a node has no row on a date, ``present (T, M)``; and the
+    rows' (date, node) indices."""
+    times, ti = _np.unique(time, return_inverse=True)
+    ids, ni = _np.unique(_np.asarray(node_id, dtype=_np.int64), return_inverse=True)
     T, M = times.size, ids.size
     at = (ti.ravel(), ni.ravel())
-    disp = _np.full((T, M, 3), _np.nan)
-    disp[at] = _np.array([de, dn, dz], dtype=_np.float64).T           # NULL → NaN
-    mg = _np.full((T, M), _np.nan)
-    mg[at] = _np.array(mag, dtype=_np.float64)
-    st = _np.full((T, M), "", dtype="U16")
-    st[at] = _np.array(status, dtype="U16")
-    rs = _np.zeros((T, M), bool)
-    rs[at] = _np.array(restart, dtype=_np.int64) != 0
-    ep = _np.full((T, M), "", dtype=object)
-    ep[at] = epoch
-    present = _np.zeros((T, M), bool)
-    present[at] = True
-    return {"times": times.tolist(), "node_id": ids, "disp": disp, "mag": mg, "status": st,
-            "restart": rs, "present": present, "epoch": ep}
+    out = {"times": times, "node_id": ids, "disp": _np.full((T, M, 3), _np.nan),
+           "mag": _np.full((T, M), _np.nan), "status": _np.full((T, M), "", dtype="U16"),
+           "restart": _np.zeros((T, M), bool), "present": _np.zeros((T, M), bool)}
+    out["disp"][at] = disp
+    out["mag"][at] = mag
+    out["status"][at] = status
+    out["restart"][at] = restart
+    out["present"][at] = True
+    return out, at
 
 
 def last_epoch_of_nodes(store, camera: str) -> dict:
