@@ -43,23 +43,21 @@ def _frames(store, camera):
 
 def _series_frame(store, camera, node_ids=None):
     """The series of a camera (of the nodes ``node_ids`` only, when given) as a frame."""
+    from ._series_source import _store_frame
+
+    return _store_frame(store, camera, node_ids)
+
+
+def _node_frame(store, camera, current=None):
+    """A camera's nodes on the surface epoch of their last series date (``current``:
+    ``{node_id: epoch}``, read from the store when not given): ``x, y, z, col, row,
+    theta_deg, gsd_m, node_id``."""
     import pandas as pd
 
     from ..store import _monitoring as ms
 
-    series = pd.DataFrame(ms.series_table(store, camera, node_ids=node_ids))
-    series["time_utc"] = pd.to_datetime(series["time_utc"], utc=True)
-    return series
-
-
-def _node_frame(store, camera):
-    """A camera's nodes on the surface epoch of their last series date: ``x, y, z, col,
-    row, theta_deg, gsd_m, node_id``."""
-    import pandas as pd
-
-    from ..store import _monitoring as ms
-
-    current = ms.last_epoch_of_nodes(store, camera)
+    if current is None:
+        current = ms.last_epoch_of_nodes(store, camera)
     names = ("x", "y", "z", "col", "row", "theta_deg", "gsd_m")
     ids = np.array(sorted(current), dtype=np.int64)
     if ids.size == 0:
@@ -113,32 +111,39 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         if progress is not None:
             progress(100.0 * done / steps)
 
+    from ._series_source import SeriesSource
+
     for cam in cams:
         started = time.perf_counter()
-        series, nodes = _frames(store, cam)
-        if series.empty:
+        src = SeriesSource(site, store, cam)
+        if src.empty:
             continue
-        times = np.sort(series["time_utc"].unique())
-        t_first, t_last = pd.Timestamp(times[0]), pd.Timestamp(times[-1])
+        nodes = _node_frame(store, cam, src.current_epochs())
+        t_first, t_last = pd.Timestamp(src.times[0]), pd.Timestamp(src.times[-1])
         t_from = _bound(date_from, False, site.tz) or t_first
         t_to = _bound(date_to, True, site.tz) or t_last
         if t_to <= t_from:
             raise InputError(f"the period {t_from} → {t_to} is empty: check --from/--to")
-        sub = series[(series["time_utc"] >= t_from) & (series["time_utc"] <= t_to)]
-        # the folder and file names carry the period's local days (what the user asked for)
+        # the rows in the period of some nodes (all when None): what a product reads
+        def sub(node_ids=None, src=src, t_from=t_from, t_to=t_to):
+            return src.frame(node_ids, t_from, t_to)
+
         tag = f"{t_from.tz_convert(site.timezone):%Y%m%d}_{t_to.tz_convert(site.timezone):%Y%m%d}"
         odir = out_root / cam / tag
         odir.mkdir(parents=True, exist_ok=True)
         res: dict = {"folder": str(odir)}
         from ..analysis import period_displacement
 
-        period = period_displacement(series, t_from, t_to)     # writers that merge positions
+        # writers that merge positions
+        period = period_displacement(src.period_rows(t_from, t_to), t_from, t_to)
         period_xy = _with_node_positions(period, nodes)        # …and those that take them
         cam_entry = site.camera(cam)
         gsd = float(np.nanmedian(nodes["gsd_m"])) if len(nodes) else 1.0
         spacing_px = float(site.dic.get("spacing", 40))
         spacing_m = spacing_px * gsd
         seconds = {"read": time.perf_counter() - started}
+        log.debug("products of %s: series read from %s", cam,
+                  "the run's cache" if src.from_cache else "the store")
         for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
             t_item = time.perf_counter()
             if item == "raster":
@@ -157,10 +162,11 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
             elif item == "series":
                 from ..products import write_node_series
 
-                res["series"] = str(write_node_series(odir / f"node_series_{tag}.gpkg", sub,
+                res["series"] = str(write_node_series(odir / f"node_series_{tag}.gpkg", sub(),
                                                       nodes, site.crs))
             elif item == "rois" and site.rois:
-                res.update(_rois(site, sub, nodes, period, odir, tag))
+                t0 = next(t for t in src.times if t >= t_from)   # the period's first date
+                res.update(_rois(site, sub, nodes, period, odir, tag, t0))
             elif item == "compare" and site.targets:
                 if "map_raster" not in res:       # the IDW goes on the map raster's grid
                     res.update(_map_raster(site, cam_entry, period_xy, odir, tag, t_to,
@@ -256,7 +262,8 @@ def read_rois(site):
     return rois, site.rois.get("id_field", "id")
 
 
-def _rois(site, series, nodes, period, odir, tag):
+def _rois(site, rows, nodes, period, odir, tag, t0):
+    """The ROI products; ``rows(node_ids)``: the series rows of the period of those nodes."""
     from ..analysis import (
         fit_piecewise_linear,
         monthly_distributions,
@@ -270,10 +277,10 @@ def _rois(site, series, nodes, period, odir, tag):
     membership = nodes_in_rois(nodes, rois, id_field=idf)
     stats = roi_statistics(period, membership, nodes)
     curves, fits = {}, {}
-    t0 = series["time_utc"].min()
     # the ROIs' nodes alone (~4 000 of 44 000 at 18 MP), in arrays: every curve at once
-    inside = series[series["node_id"].isin(membership["node_id"].unique())]
-    series = inside if len(inside) else series      # (no node in any ROI: no curve)
+    series = rows(membership["node_id"].unique())
+    if len(series) == 0:            # no node in any ROI: no curve, no distribution
+        series = rows(nodes["node_id"].to_numpy()[:1])
     for rid, c in roi_curves(_dense_series(series), membership).items():
         if c is None or len(c) < 3:     # no usable node in the ROI (all masked, θ, no data)
             continue
@@ -307,7 +314,7 @@ def _dense_series(series) -> dict:
     return grid
 
 
-def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
+def _compare(site, rows, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
              t_to=None):
     """The comparison with the RTS targets (JSON, CSV, Fig. 14-style PNG) and, on the map
     raster's grid, the IDW of the targets' displacements over the period and DIPHORM − IDW
@@ -324,6 +331,14 @@ def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=No
     targets = read_rts_targets(tg["points"], id_field=tg.get("id_field", "id"), crs=site.crs)
     rts = read_rts_series(tg["series"], timezone=site.timezone)
     radius = max(5.0, spacing_m)
+    # the series of the nodes within the radius of a target (horizontally: a superset of
+    # those within it in 3D), the rest is not read
+    P = nodes[["x", "y"]].to_numpy(np.float64)
+    near = np.zeros(len(nodes), bool)
+    for tx, ty in targets[["x", "y"]].to_numpy(np.float64):
+        with np.errstate(invalid="ignore"):
+            near |= np.hypot(P[:, 0] - tx, P[:, 1] - ty) <= radius
+    series = rows(nodes["node_id"].to_numpy()[near | ~np.isfinite(P).all(axis=1)])
     cmp = compare_with_targets(series, nodes, targets, rts, radius_m=radius)
     summary = cmp.to_dict()
     out = {"compare_json": str(odir / f"rts_comparison_{tag}.json")}

@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from diphorm.core.cli import main
@@ -330,6 +331,51 @@ def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
                 assert np.array_equal(ra.read(), rb.read()), name
         elif name.endswith((".csv", ".qml")):
             assert a.read_text() == b.read_text(), name
+
+
+def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site_copy):
+    """The products read the run's series cache instead of the store's rows: the same frames
+    row for row (collapse restarts included), the same period displacement from the few rows
+    it needs as from the whole record, for periods on and between the dates; a cache that is
+    not of the store's series (rows deleted behind its back, another key) is not used."""
+    import pandas as pd
+
+    from diphorm.core.analysis import period_displacement
+    from diphorm.core.pipeline._series_source import SeriesSource
+    from diphorm.core.site import load_site
+    from diphorm.core.store import open_site_store
+
+    _run_cli(site_copy)
+    site = load_site(site_copy)
+    cache = site_copy / "cache" / "series" / "cam1.npz"
+    with open_site_store(site) as store:
+        src = SeriesSource(site, store, "cam1")
+        assert src.from_cache
+        cache.rename(cache.with_name("aside.npz"))
+        ref = SeriesSource(site, store, "cam1")
+        cache.with_name("aside.npz").rename(cache)
+        assert not ref.from_cache
+        whole = ref.frame()
+        assert whole["restart"].any() and whole["interpolated"].any()
+        pd.testing.assert_frame_equal(src.frame(), whole, check_exact=True)
+        assert src.current_epochs() == ref.current_epochs()
+        assert len(set(src.current_epochs().values())) == 1
+        t = src.times
+        ids = np.unique(whole["node_id"])[::7]
+        half = pd.Timedelta(hours=12)
+        for a, b in ((t[0], t[-1]), (t[1], t[3]), (t[2] - half, t[-2] + half),
+                     (t[-3], t[-1]), (t[0] - half, t[1])):
+            pd.testing.assert_frame_equal(src.frame(ids, a, b), ref.frame(ids, a, b),
+                                          check_exact=True)
+            few = src.period_rows(a, b)
+            assert len(few) < len(whole)
+            pd.testing.assert_frame_equal(period_displacement(few, a, b),
+                                          period_displacement(whole, a, b), check_exact=True)
+        with store.transaction() as conn:
+            conn.execute("DELETE FROM series WHERE node_id = 0")
+        assert not SeriesSource(site, store, "cam1").from_cache
+        store.set_meta("series:cam1", "another key")
+        assert not SeriesSource(site, store, "cam1").from_cache
 
 
 def test_the_progress_moves_through_the_products_too(site_copy):
