@@ -207,6 +207,7 @@ def _store_frame(store, camera, node_ids=None):
 
 def _cache_arrays(site, store, camera):
     """The run's series cache of ``camera`` when it is of the store's series, else None."""
+    from ..store import _monitoring as ms
     from ._run import _cached_series
 
     key = store.meta(f"series:{camera}")
@@ -227,4 +228,25 @@ def _cache_arrays(site, store, camera):
         log.info("series cache of %s does not match the store (%d rows): read from the store",
                  camera, int(n_rows))
         return None
+    _flag_collapses(c, ms.collapse_nodes(store, camera))
     return c
+
+
+def _flag_collapses(c, collapses) -> None:
+    """The store's rule applied to the cache's statuses: the nodes of a recorded collapse are
+    ``collapse`` from its date on (:func:`~diphorm.core.store._monitoring.write_series` and
+    ``write_collapse`` flag the rows after the cache was kept)."""
+    if not collapses:
+        return
+    vocab = [str(v) for v in c["status_vocab"].tolist()]
+    if "collapse" not in vocab:
+        vocab.append("collapse")
+        c["status_vocab"] = np.array(vocab)
+    code = vocab.index("collapse")
+    times = c["times"].astype(str)
+    n = c["flags"].shape[1]
+    for t_after, nodes in collapses:
+        ids = np.array([int(i) for i in nodes if 0 <= int(i) < n], np.int64)
+        rows = np.flatnonzero(times >= str(t_after))      # the text order the store compares
+        if ids.size and rows.size:
+            c["flags"][np.ix_(rows, ids, [1])] = code

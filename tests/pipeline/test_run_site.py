@@ -371,6 +371,24 @@ def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site
             assert len(few) < len(whole)
             pd.testing.assert_frame_equal(period_displacement(few, a, b),
                                           period_displacement(whole, a, b), check_exact=True)
+        # a collapse recorded after the series: the store flags its nodes, the cache must too
+        from diphorm.core.store import _monitoring as ms
+
+        t_after = t[3].strftime("%Y-%m-%dT%H:%M:%SZ")
+        assert ms.write_collapse(store, "cam1", {
+            "time_before_utc": t[2].strftime("%Y-%m-%dT%H:%M:%SZ"), "time_after_utc": t_after,
+            "area_px": 100, "drop": 0.5, "centroid_px": [10, 10], "bbox_px": [0, 0, 20, 20]},
+            ids[:5])
+        flagged = SeriesSource(site, store, "cam1")
+        assert flagged.from_cache
+        got = flagged.frame()
+        assert (got["status"] == "collapse").sum() == 5 * sum(x >= t[3] for x in t)
+        ref_rows = store.query("SELECT count(*) FROM series WHERE status = 'collapse'")[0][0]
+        assert ref_rows == (got["status"] == "collapse").sum()
+        cache.rename(cache.with_name("aside.npz"))
+        pd.testing.assert_frame_equal(got, SeriesSource(site, store, "cam1").frame(),
+                                      check_exact=True)
+        cache.with_name("aside.npz").rename(cache)
         with store.transaction() as conn:
             conn.execute("DELETE FROM series WHERE node_id = 0")
         assert not SeriesSource(site, store, "cam1").from_cache
