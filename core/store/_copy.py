@@ -9,6 +9,7 @@ own migrations table and CRS entries. The target must be empty (a new store).
 from __future__ import annotations
 
 from ..errors import ConfigError
+from ._series_layer import SERIES_VIEW, record_series_dates
 
 __all__ = ["copy_store", "record_tables"]
 
@@ -22,10 +23,10 @@ _OWN_META = {"crs", "srs_id"}
 
 
 def record_tables(store) -> list[str]:
-    """The tables of the record in copy order (the back end's registries and the migrations
-    table left out)."""
+    """The tables of the record in copy order (the back end's registries, the migrations
+    table and ``series_dates``, which a GeoPackage store derives from ``series``, left out)."""
     names = [t for t in store.tables() if not t.startswith(("gpkg_", "rtree_", "sqlite_"))
-             and t not in ("diphorm_migrations", "spatial_ref_sys")]
+             and t not in ("diphorm_migrations", "spatial_ref_sys", "series_dates")]
     first = [t for t in _ORDER if t in names]
     return first + sorted(set(names) - set(first))
 
@@ -119,7 +120,8 @@ def copy_store(src, dst, progress=None) -> dict:
 
 
 def _after_copy(dst, conn, tables, update_extent) -> None:
-    """The target's own bookkeeping: identity counters (PostGIS), the node extent (GeoPackage)."""
+    """The target's own bookkeeping: identity counters (PostGIS), the node extent and the
+    series' dates (GeoPackage)."""
     for table in tables:
         key = _id_column(dst.columns(table))
         if key is None:
@@ -132,4 +134,7 @@ def _after_copy(dst, conn, tables, update_extent) -> None:
     if "nodes" in tables:
         ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
         if ext[0] is not None:
-            update_extent(conn, "nodes", *ext)
+            for layer in ("nodes", SERIES_VIEW):
+                update_extent(conn, layer, *ext)
+    if "series" in tables:
+        record_series_dates(conn)

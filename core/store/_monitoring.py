@@ -25,6 +25,7 @@ from ._dialect import (
     update_extent,
     upsert,
 )
+from ._series_layer import SERIES_VIEW, record_series_dates
 
 __all__ = ["migration_v3"]
 
@@ -386,7 +387,8 @@ def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, 
              for i in range(len(cols))])
         ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
         if ext[0] is not None:
-            update_extent(conn, "nodes", *ext)
+            for layer in ("nodes", SERIES_VIEW):       # the view's points are the nodes'
+                update_extent(conn, layer, *ext)
 
 
 def node_positions(store, camera: str, epoch: str):
@@ -408,6 +410,7 @@ def write_series(store, camera: str, pairing: str, rows, meta=None, updates=(),
     ``meta = (key, value)``: a ``diphorm_meta`` entry set in the same transaction (the key of
     the series the rows are).
     """
+    rows = rows if isinstance(rows, list) else list(rows)
     with store.transaction() as conn:
         if drop_times is None:
             conn.execute("DELETE FROM series WHERE camera = ?", (camera,))
@@ -423,6 +426,7 @@ def write_series(store, camera: str, pairing: str, rows, meta=None, updates=(),
             "INSERT INTO series (camera, node_id, epoch, time_utc, day, de_mm, dn_mm, dz_mm, "
             "mag_mm, sigma_mm, vel_mm_d, interpolated, restart, status, pairing) VALUES "
             "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+        record_series_dates(conn, [r[3] for r in rows])     # the node_series layer's dates
         # nodes inside a recorded collapse keep their flag through a rewrite
         if has_table(conn, "collapses"):
             for t_after, nodes in [(r[0], _json.loads(r[1] or "[]")) for r in conn.execute(

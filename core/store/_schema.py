@@ -3,7 +3,8 @@
 Each :class:`Migration` is applied once, in version order, in its own transaction, and recorded
 in ``diphorm_migrations``; a store is never changed by anything else. Add a stage's tables as a
 new migration at the end (never edit an applied one): version 1 is the foundation, 2 the
-acquisition and quality tables (issue 8), 3 and later the monitoring run.
+acquisition and quality tables (issue 8), 3 and later the monitoring run; 5 the node series as
+a live layer of the GeoPackage.
 """
 
 from __future__ import annotations
@@ -62,12 +63,20 @@ def _v4_warning(conn: sqlite3.Connection) -> None:
     migration_v4(conn)
 
 
+def _v5_series_layer(conn: sqlite3.Connection) -> None:
+    from ._series_layer import migration_v5
+
+    migration_v5(conn)
+
+
 MIGRATIONS: list[Migration] = [
     Migration(1, "foundation: GeoPackage tables, meta, runs", _v1_foundation),
     Migration(2, "acquisition and quality: images, ratings, selections, gaps", _v2_acquisition),
     Migration(3, "monitoring run: pairs, node displacements, camera motion, nodes, series",
               _v3_monitoring),
     Migration(4, "early warning and collapse detection: alerts, collapses", _v4_warning),
+    Migration(5, "the node series as a live layer: series_time index, series_dates, view "
+              "node_series", _v5_series_layer),
 ]
 
 

@@ -15,11 +15,12 @@ import time
 import pytest
 
 from diphorm.core.cli import main
-from diphorm.core.store import Store
+from diphorm.core.store import Store, latest_version
 
 from .helpers import assert_same_record, canonical_record, copy_site
 
 PASSWORD = "Pw-never-shown-42"
+LATEST = latest_version()
 
 
 def _site(week_site, dst, postgis_server=None, schema=None):
@@ -82,7 +83,7 @@ def test_a_run_into_postgis_is_the_geopackage_run(postgis_server, week_site, ref
 
         rc, out, err = _cli("store", "info", site, "--json")
         info = json.loads(out)
-        assert info["backend"] == "postgis" and info["schema_version"] == 4
+        assert info["backend"] == "postgis" and info["schema_version"] == LATEST
         assert info["tables"]["pair_nodes"] == len(want["pair_nodes"])
         assert info["tables"]["runs"] == 2
 
@@ -110,13 +111,13 @@ def test_store_copy_and_migrate_from_the_command_line(postgis_server, reference)
         assert s["to"] == f"{postgis_server.url} (schema {schema})"
         _assert_same(_pg_record(postgis_server, schema, ref_site), want)
         rc, out, err = _cli("store", "migrate", ref_site, "--json")
-        assert rc == 0 and json.loads(out)["from"] == json.loads(out)["to"] == 4
+        assert rc == 0 and json.loads(out)["from"] == json.loads(out)["to"] == LATEST
         # a new PostGIS store (the site's default schema) is created and migrated
         rc, out, err = _cli("store", "migrate", ref_site, "--store", postgis_server.url,
                             "--json")
         assert rc == 0, err
         m = json.loads(out)
-        assert (m["backend"], m["from"], m["to"]) == ("postgis", 0, 4)
+        assert (m["backend"], m["from"], m["to"]) == ("postgis", 0, LATEST)
         assert "(schema diphorm_synthetic_landslide_perarolo_di_cadore_seed_3)" in m["store"]
         rc, out, err = _cli("store", "copy", ref_site, "--to", "elsewhere.txt")
         assert rc == 2 and "a file ending in .gpkg" in err

@@ -10,10 +10,19 @@ import uuid
 import pytest
 
 from diphorm.core.errors import ConfigError, InputError
-from diphorm.core.store import MIGRATIONS, Migration, Store, copy_store, decode_point, point_blob
+from diphorm.core.store import (
+    MIGRATIONS,
+    Migration,
+    Store,
+    copy_store,
+    decode_point,
+    latest_version,
+    point_blob,
+)
 from diphorm.core.store._postgis import point_ewkb, scrub, translate
 
 CRS = "EPSG:32633"
+LATEST = latest_version()
 
 
 def _schema() -> str:
@@ -43,11 +52,12 @@ def _columns_and_types(store, table):
 def test_the_schema_is_the_geopackage_schema(pg_store, tmp_path):
     """Same tables, same columns in the same order with the same kinds, same migrations."""
     with Store.open(tmp_path / "s.gpkg", crs=CRS) as gpkg:
-        want = [t for t in gpkg.tables() if not t.startswith("gpkg_")]
+        # series_dates: the GeoPackage's dates of its node_series view (PostGIS has none)
+        want = [t for t in gpkg.tables() if not t.startswith("gpkg_") and t != "series_dates"]
         assert pg_store.tables() == want
         for t in want:
             assert _columns_and_types(pg_store, t) == _columns_and_types(gpkg, t), t
-        assert pg_store.schema_version == gpkg.schema_version == 4
+        assert pg_store.schema_version == gpkg.schema_version == LATEST
         assert [tuple(r)[:2] for r in pg_store.query("SELECT version, name FROM "
                                                      "diphorm_migrations ORDER BY version")] == \
             [tuple(r)[:2] for r in gpkg.query("SELECT version, name FROM diphorm_migrations "
@@ -65,12 +75,14 @@ def test_the_schema_is_the_geopackage_schema(pg_store, tmp_path):
 def test_reopening_applies_nothing_and_a_newer_schema_is_refused(postgis_server, pg_store):
     schema = pg_store._conn.schema
     with Store.open_postgis(postgis_server.url, schema, crs=CRS) as again:
-        assert again.migrated_from == again.schema_version == 4
-    newer = MIGRATIONS + [Migration(5, "future", lambda conn: conn.execute(
+        assert again.migrated_from == again.schema_version == LATEST
+    newer = MIGRATIONS + [Migration(LATEST + 1, "future", lambda conn: conn.execute(
         "CREATE TABLE future (id INTEGER PRIMARY KEY)"))]
     with Store.open_postgis(postgis_server.url, schema, crs=CRS, migrations=newer) as s:
-        assert s.migrated_from == 4 and s.schema_version == 5 and "future" in s.tables()
-    with pytest.raises(ConfigError, match="newer DIPHORM .schema 5; this one knows 4"):
+        assert s.migrated_from == LATEST and s.schema_version == LATEST + 1
+        assert "future" in s.tables()
+    with pytest.raises(ConfigError, match=f"newer DIPHORM .schema {LATEST + 1}; this one knows "
+                       f"{LATEST}"):
         Store.open_postgis(postgis_server.url, schema, crs=CRS)
 
 
