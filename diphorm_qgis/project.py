@@ -4,8 +4,9 @@
 as a hillshade, the map-view raster of the latest period (magnitude ramp), its arrows, the node
 time series (temporal: the temporal controller plays the record), the node grid of the store,
 the ROIs and the RTS targets — each with its DIPHORM style. It needs only a site on which
-``diphorm run`` has written its store and products. With a PostGIS store (``[store] url``) the
-node grid and the series are the store's live layers (:mod:`.store_layers`).
+``diphorm run`` has written its store and products. The node grid and the series are the
+store's live layers (:mod:`.store_layers`: the GeoPackage's view ``node_series``, or PostGIS);
+a GeoPackage store older than the view has the product file ``node_series_*.gpkg`` instead.
 """
 
 from __future__ import annotations

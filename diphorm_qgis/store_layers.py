@@ -5,9 +5,10 @@ A PostGIS store (``[store] url`` in ``site.toml``) is opened with QGIS's own Pos
 provider: the connection is the libpq service of the URL (or its host, port and database),
 the password comes from the service file's ``~/.pgpass``, or from the QGIS authentication
 configuration named by ``[store] authcfg`` — never from ``site.toml``. The series layer is a
-live query of the store (``series`` joined with each node's position on its surface epoch),
-so every geologist's QGIS shows the last run without an export; it is styled like the product
-layer and its ``time_utc`` drives the temporal controller.
+live query of the store (``series`` joined with each node's position on its surface epoch:
+the GeoPackage's view ``node_series``, a query layer in PostGIS), so every geologist's QGIS
+shows the last run without an export; it is styled like the product layer and its
+``time_utc`` drives the temporal controller.
 
 Both layers name their site folder in the custom property :data:`SITE_PROPERTY` (saved with the
 project), so the history map tool finds the site's store and RTS targets from a PostGIS layer,
@@ -116,21 +117,30 @@ def _with_site(layer: QgsVectorLayer, site) -> QgsVectorLayer:
 
 def store_series_layer(site, camera: str | None = None,
                        name: str = "node series (temporal)") -> QgsVectorLayer | None:
-    """The live node time series of a PostGIS store (one point per node and date, on the
-    node's position), styled by magnitude and animated by ``time_utc``; None for a
-    GeoPackage store (its series layer is the product ``node_series_*.gpkg``)."""
+    """The live node time series of the store (one point per node and date, on the node's
+    position on its surface), styled by magnitude and animated by ``time_utc``: the view
+    ``SITE/diphorm.gpkg|layername=node_series`` of a GeoPackage store, a query layer of a
+    PostGIS one. None for a GeoPackage store written before the view (schema < 5: the next
+    ``diphorm run`` adds it; until then the product ``node_series_*.gpkg`` is its layer)."""
     pg = _postgis(site)
+    quoted = None if camera is None else "'" + camera.replace("'", "''") + "'"
     if pg is None:
-        return None
-    url, schema, authcfg = pg
-    sql = _SERIES_SQL.format(schema=_ident(schema))
-    if camera is not None:
-        sql += " WHERE s.camera = '" + camera.replace("'", "''") + "'"
-    uri = postgis_uri(url, authcfg)
-    uri.setDataSource("", f"({sql})", "geom", "", "fid")
-    uri.setWkbType(WKB_POINT_Z)
-    uri.setSrid(_srid(site))
-    layer = QgsVectorLayer(uri.uri(False), name, "postgres")
+        layer = QgsVectorLayer(f"{Path(site.root) / 'diphorm.gpkg'}|layername=node_series",
+                               name, "ogr")
+        if not layer.isValid():
+            return None
+        if quoted is not None:
+            layer.setSubsetString(f'"camera" = {quoted}')
+    else:
+        url, schema, authcfg = pg
+        sql = _SERIES_SQL.format(schema=_ident(schema))
+        if quoted is not None:
+            sql += f" WHERE s.camera = {quoted}"
+        uri = postgis_uri(url, authcfg)
+        uri.setDataSource("", f"({sql})", "geom", "", "fid")
+        uri.setWkbType(WKB_POINT_Z)
+        uri.setSrid(_srid(site))
+        layer = QgsVectorLayer(uri.uri(False), name, "postgres")
     if layer.isValid():
         apply_style(layer, "nodes3d")  # a style's custom properties replace the layer's
         set_temporal_instant(layer, "time_utc")

@@ -49,11 +49,44 @@ def test_the_project_opens_with_every_layer_and_relative_paths(qgis_app, run_sit
     assert all(lyr.isValid() and lyr.crs().authid() == "EPSG:32633" for lyr in names.values())
     series = names["node series (temporal)"]
     assert series.temporalProperties().isActive()
+    # the store's live layer (the daily run writes no node series file)
+    assert series.source().endswith("diphorm.gpkg|layername=node_series")
+    assert not list(run_site_dir.glob("products/*/*/node_series_*.gpkg"))
     errors, image = _render(project)
     assert errors == []
     # something was drawn: not every pixel is the background
     assert len({image.pixel(x, y) for x in range(0, 300, 10) for y in range(0, 200, 10)}) > 5
     del names, series
+    project.clear()
+
+
+def test_a_store_older_than_the_view_takes_the_product_file(qgis_app, run_site_dir, tmp_path):
+    """A GeoPackage store at schema 4 (here: the view taken out again) and its products with the
+    node series file (an older run's): the project's series layer is that file."""
+    import sqlite3
+
+    from diphorm.core.cli import main
+    from diphorm.diphorm_qgis.project import build_site_project
+
+    site = tmp_path / "site"
+    shutil.copytree(run_site_dir, site)
+    period = sorted((site / "products" / "cam1").iterdir())[-1]
+    assert main(["export", str(site), "--what", "series", "--quiet"]) == 0
+    con = sqlite3.connect(site / "diphorm.gpkg")
+    for sql in ("DELETE FROM gpkg_geometry_columns WHERE table_name = 'node_series'",
+                "DELETE FROM gpkg_contents WHERE table_name = 'node_series'",
+                "DROP VIEW node_series", "DELETE FROM diphorm_migrations WHERE version = 5"):
+        con.execute(sql)
+    con.commit()
+    con.close()
+    out = build_site_project(site, tmp_path / "old.qgz")
+    project = QgsProject()
+    assert project.read(str(out))
+    series = [lyr for lyr in project.mapLayers().values()
+              if lyr.name() == "node series (temporal)"][0]
+    assert series.isValid() and series.temporalProperties().isActive()
+    assert series.source().startswith(str(period / f"node_series_{period.name}.gpkg"))
+    del series
     project.clear()
 
 
