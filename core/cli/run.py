@@ -79,7 +79,9 @@ def register(subparsers, common) -> None:
                         "--executor dask; its workers must see the site folder at the same "
                         "path; default: the site's run.scheduler)")
     p.add_argument("--no-products", action="store_true",
-                   help="do not write the products (diphorm export) after the run")
+                   help="do not write the products after the run (those of diphorm "
+                        "export but the node series file: the store's layer node_series "
+                        "is the live series)")
     p.add_argument("--dry-run", action="store_true",
                    help="say what would be computed from the store's current selection; "
                         "write nothing")
@@ -239,10 +241,11 @@ def register_export(subparsers, common) -> None:
             "record by default): the map-view GeoTIFF (dE, dN, dZ, horizontal, magnitude in mm, "
             "velocity in mm/day) on the reference DEM's grid and the image-view raster and "
             "contours over the photo; the arrow layer; the node time-series layer for the "
-            "QGIS temporal controller; ROI statistics, curves with their phase velocities and "
-            "monthly violins; the comparison with the RTS targets; and the report (HTML + "
-            "PDF). Example: diphorm export site/ --from 2023-10-10 --to 2023-10-31 "
-            "--what raster,arrows,report"),
+            "QGIS temporal controller (a file to hand over; `diphorm run` leaves it out: in "
+            "QGIS the store's layer node_series is the live series); ROI statistics, curves "
+            "with their phase velocities and monthly violins; the comparison with the RTS "
+            "targets; and the report (HTML + PDF). Example: diphorm export site/ --from "
+            "2023-10-10 --to 2023-10-31 --what raster,arrows,report"),
     )
     _site_and_period(x, "of the period")
     x.add_argument("--what", default=",".join(EXPORTS),

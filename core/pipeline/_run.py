@@ -1005,15 +1005,18 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
 
 
 def _products(site, store, cams, report, say, progress=None) -> None:
-    """The whole record's products of every camera whose series changed (``diphorm export``).
+    """The whole record's products of every camera whose series changed (``diphorm export``
+    without ``series``: the node time series is the store's live layer ``node_series``, and
+    its file would grow with the record, nodes × dates rows rewritten each day).
 
     A product that cannot be written is a warning: the record in the store is complete. With
     ``run.keep_products = "latest"`` (default) the folder the previous run wrote for the whole
     record (``products/CAM/FIRST_LAST``, one more day each day: 50–60 MB at 18 MP) is removed
     once the new one is complete; folders written by ``diphorm export`` are never touched.
     """
-    from ._export import export_site
+    from ._export import EXPORTS, export_site
 
+    daily = tuple(p for p in EXPORTS if p != "series")
     keep_all = run_settings(site)["keep_products"] == "all"
     for n, cid in enumerate(cams):
         key = store.meta(f"series:{cid}")
@@ -1023,7 +1026,7 @@ def _products(site, store, cams, report, say, progress=None) -> None:
         part = None if progress is None else (
             lambda pct, n=n: progress((n + pct / 100.0) * 100.0 / len(cams)))
         try:
-            files = export_site(site, store, camera=cid, progress=part)
+            files = export_site(site, store, what=daily, camera=cid, progress=part)
             report.cameras.setdefault(cid, {})["products"] = files.get(cid, {})
             new = files.get(cid, {}).get("folder")
             if new:

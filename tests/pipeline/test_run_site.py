@@ -221,11 +221,13 @@ def test_two_cameras_are_processed_independently_and_tagged(site_copy, capsys):
 
 def test_evaluate_and_export_read_the_run(site_copy, capsys):
     """After a run: evaluate reports every RTS target and ROI against the truth; export writes
-    the products of the record from the store (the run wrote them too)."""
+    the products of the record from the store (the run wrote them too, but the node series
+    file: its layer is the store's view)."""
     _run_cli(site_copy, "--pairing", "reference")
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     products = s["cameras"]["cam1"]["products"]
-    assert {"map_raster", "arrows", "series", "report_pdf"} <= set(products)
+    assert {"map_raster", "arrows", "report_pdf"} <= set(products)
+    assert "series" not in products and not list(Path(products["folder"]).glob("node_series*"))
     assert main(["evaluate", str(site_copy), "--json"]) == 0
     ev = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert set(ev) >= {"targets", "rois", "stable_mm", "stable_px"}
@@ -248,6 +250,8 @@ def test_evaluate_and_export_read_the_run(site_copy, capsys):
     gpd = pytest.importorskip("geopandas")
     arrows = gpd.read_file(ex["products"]["cam1"]["arrows"])
     assert arrows.crs.to_epsg() == 32633 and len(arrows) > 0
+    series = gpd.read_file(ex["products"]["cam1"]["series"], layer="node_series")
+    assert len(series) == len(gpd.read_file(site_copy / "diphorm.gpkg", layer="node_series"))
     # a site without truth cannot be evaluated: a user error naming the file
     toml = site_copy / "site.toml"
     text = toml.read_text()
@@ -290,7 +294,9 @@ def test_a_daily_run_replaces_the_previous_runs_products(site_copy, capsys):
 
 def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
     """The next day's run writes what ``diphorm export`` writes for the same record: every
-    layer row for row, every raster cell for cell, the CSVs and styles."""
+    layer row for row, every raster cell for cell, the CSVs and styles — but the node series
+    file, which only the export writes (the run's series layer is the store's view
+    ``node_series``; tests/store/test_series_view.py compares the two)."""
     import numpy as np
     import pandas as pd
     import rasterio
@@ -307,7 +313,10 @@ def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
               ["products"]["cam1"]["folder"])
     assert ex.name == run.name
     names = sorted(p.name for p in run.iterdir() if not p.name.startswith("."))
-    assert names == sorted(p.name for p in ex.iterdir() if not p.name.startswith("."))
+    exported = sorted(p.name for p in ex.iterdir() if not p.name.startswith("."))
+    assert sorted(set(exported) - set(names)) == [f"node_series_{ex.name}.gpkg",
+                                                  f"node_series_{ex.name}.qml"]
+    assert set(names) < set(exported)
     for name in names:
         a, b = run / name, ex / name
         if name.endswith(".gpkg"):
