@@ -9,7 +9,7 @@ own migrations table and CRS entries. The target must be empty (a new store).
 from __future__ import annotations
 
 from ..errors import ConfigError
-from ._series_layer import SERIES_VIEW, record_series_dates
+from ._series_layer import record_series_dates, series_layer_changed
 
 __all__ = ["copy_store", "record_tables"]
 
@@ -134,7 +134,7 @@ def _after_copy(dst, conn, tables, update_extent) -> None:
     if "nodes" in tables:
         ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
         if ext[0] is not None:
-            for layer in ("nodes", SERIES_VIEW):
-                update_extent(conn, layer, *ext)
+            update_extent(conn, "nodes", *ext)
+            series_layer_changed(conn, ext)
     if "series" in tables:
         record_series_dates(conn)

@@ -25,7 +25,7 @@ from ._dialect import (
     update_extent,
     upsert,
 )
-from ._series_layer import SERIES_VIEW, record_series_dates
+from ._series_layer import record_series_dates, series_layer_changed
 
 __all__ = ["migration_v3"]
 
@@ -387,8 +387,8 @@ def write_nodes(store, camera: str, epoch: str, cols, rows_px, xyz, theta, gsd, 
              for i in range(len(cols))])
         ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
         if ext[0] is not None:
-            for layer in ("nodes", SERIES_VIEW):       # the view's points are the nodes'
-                update_extent(conn, layer, *ext)
+            update_extent(conn, "nodes", *ext)
+        series_layer_changed(conn, ext if ext[0] is not None else None)   # its points changed
 
 
 def node_positions(store, camera: str, epoch: str):

@@ -21,6 +21,16 @@ file being written.
   REAL)`` has no declared type, and GDAL would make it a String field).
 * A node without a position on its surface has the empty point (the ``nodes`` layer's
   geometry), where the product file has no geometry.
+* Two rows of GDAL's own bookkeeping keep QGIS from reading the whole view when it opens the
+  layer or counts it (the view has no rowid and no index of its own): ``sqlite_sequence`` holds
+  ``node_series`` (GDAL reads it to decide whether the FIDs need 64 bits, else it asks
+  ``MAX(OGC_FID)`` of the view at every opening in QGIS: 0.5 s per million rows), and
+  ``gpkg_ogr_contents`` (GDAL's feature counts) holds it with no count, so QGIS 3.22 asks GDAL
+  for the exact count (a ``COUNT(*)``, which GDAL keeps there until the next write of the
+  series forgets it) instead of its estimate of a GeoPackage layer of 100 000 rows or more,
+  ``MAX(ROWID) − MIN(ROWID) + 1``, which is 1 for a view after two reads of the whole record.
+  A table of the store has no row there (GDAL counts it, and keeps no count it could not
+  update).
 * A filter on the dates reads only their rows, not the whole record: the QGIS temporal
   controller (3.22) sends each frame to GDAL as ``(("time_utc" >= '2024-01-02T00:00:00.000')
   AND ("time_utc" < '2024-01-03T00:00:00.000')) OR ("time_utc" IS NULL)``, which GDAL passes
@@ -37,7 +47,8 @@ from __future__ import annotations
 
 from ._dialect import has_table, is_postgis, register_attributes, register_points, update_extent
 
-__all__ = ["SERIES_VIEW", "SERIES_VIEW_FIELDS", "migration_v5", "record_series_dates"]
+__all__ = ["SERIES_VIEW", "SERIES_VIEW_FIELDS", "migration_v5", "record_series_dates",
+           "series_layer_changed"]
 
 #: The view's name (the layer name of the product file too).
 SERIES_VIEW = "node_series"
@@ -66,19 +77,37 @@ def migration_v5(conn) -> None:
     conn.execute("CREATE INDEX series_time ON series (time_utc, camera)")
     if is_postgis(conn):
         return
-    conn.execute("CREATE TABLE series_dates (time_utc TEXT PRIMARY KEY, "
-                 "time_gpkg DATETIME NOT NULL)")
+    # AUTOINCREMENT: SQLite makes sqlite_sequence, where GDAL finds the view's FID range
+    conn.execute("CREATE TABLE series_dates (id INTEGER PRIMARY KEY AUTOINCREMENT, "
+                 "time_utc TEXT NOT NULL UNIQUE, time_gpkg DATETIME NOT NULL)")
     register_attributes(conn, "series_dates", "DIPHORM: the dates of the series (the "
                         "node_series layer's DateTime; kept by the store)")
-    record_series_dates(conn)
     conn.execute(_VIEW_SQL)
     row = conn.execute("SELECT value FROM diphorm_meta WHERE key = 'srs_id'").fetchone()
     register_points(conn, SERIES_VIEW, int(row[0]) if row is not None else -1,
                     description="DIPHORM: the node time series (a point per node and date on "
                     "the node's surface; time_utc for the temporal controller)")
+    # GDAL's tables, as GDAL makes them; seq 0: the FIDs fit in 32 bits
+    conn.execute(f"INSERT INTO sqlite_sequence (name, seq) VALUES ('{SERIES_VIEW}', 0)")
+    conn.execute("CREATE TABLE IF NOT EXISTS gpkg_ogr_contents (table_name TEXT NOT NULL "
+                 "PRIMARY KEY, feature_count INTEGER DEFAULT NULL)")
+    conn.execute(f"INSERT OR REPLACE INTO gpkg_ogr_contents VALUES ('{SERIES_VIEW}', NULL)")
+    record_series_dates(conn)
     ext = conn.execute("SELECT min(x), min(y), max(x), max(y) FROM nodes").fetchone()
-    if ext[0] is not None:
-        update_extent(conn, SERIES_VIEW, *ext)
+    series_layer_changed(conn, ext if ext[0] is not None else None)
+
+
+def series_layer_changed(conn, extent=None) -> None:
+    """After a write of ``series`` or ``nodes`` (inside its transaction): GDAL's kept count of
+    the view is forgotten, and ``extent`` (the nodes' ``min_x, min_y, max_x, max_y``), when
+    given, is the view's. Nothing for a PostGIS store or a GeoPackage before migration 5."""
+    if is_postgis(conn):
+        return
+    if extent is not None:
+        update_extent(conn, SERIES_VIEW, *extent)
+    if has_table(conn, "gpkg_ogr_contents"):
+        conn.execute("UPDATE gpkg_ogr_contents SET feature_count = NULL WHERE table_name = ?",
+                     (SERIES_VIEW,))
 
 
 def record_series_dates(conn, times=None) -> None:
@@ -98,3 +127,4 @@ def record_series_dates(conn, times=None) -> None:
     # one index seek per date (series_time)
     conn.execute("DELETE FROM series_dates WHERE NOT EXISTS (SELECT 1 FROM series s WHERE "
                  "s.time_utc = series_dates.time_utc)")
+    series_layer_changed(conn)

@@ -13,6 +13,7 @@ import importlib.util
 import sqlite3
 from pathlib import Path
 
+from osgeo import gdal
 from qgis.core import (
     QgsDateTimeRange,
     QgsFeatureRequest,
@@ -75,12 +76,21 @@ def test_the_live_series_of_a_geopackage_is_the_stores_view(qgis_app, tmp_path):
         de = H.node_value(k, 2)[0]
         want.append((k, H.TIMES[2], None if H.node_status(k, 2) == "masked" else de))
     assert sorted(got, key=lambda g: g[0]) == want
+    # a count QGIS takes as exact past its threshold of 100 000 rows (its estimate of a
+    # GeoPackage layer there, MAX(ROWID) − MIN(ROWID) + 1, is 1 for a view): the threshold
+    # lowered under the 45 rows here
+    gdal.SetConfigOption("QGIS_GPKG_FC_THRESHOLD", "10")
+    try:
+        counted = store_series_layer(load_site(site_dir, check_files=False))
+        assert counted.featureCount() == 45
+    finally:
+        gdal.SetConfigOption("QGIS_GPKG_FC_THRESHOLD", None)
     # only one camera's series (counted by reading: QGIS 3.22's featureCount() of an OGR
     # GeoPackage layer leaves its subset string out, for a table as for this view)
     for camera, n in (("cam1", 45), ("cam9", 0)):
         one = store_series_layer(load_site(site_dir, check_files=False), camera=camera)
         assert sum(1 for _ in one.getFeatures()) == n, camera
-    del layer, one
+    del layer, one, counted
 
 
 def test_a_store_without_the_view_has_no_live_series(qgis_app, tmp_path):

@@ -163,6 +163,30 @@ def test_gdal_reads_the_view_as_a_point_z_layer_with_a_datetime_and_no_warning(s
     assert "Extent: (500000.000000, 4500000.500000) - (500102.000000, 4500001.500000)" in out
 
 
+def test_gdals_bookkeeping_of_the_view_is_there_and_its_count_forgotten_on_writes(store_path):
+    """sqlite_sequence names the view (GDAL reads its FID range there instead of MAX(OGC_FID)
+    over the view), gpkg_ogr_contents holds it without a count after every write of the series
+    or the nodes (GDAL counts it when asked; a count GDAL kept is not left stale), and no table
+    of the store is in gpkg_ogr_contents (GDAL would trust a count nobody updates)."""
+    con = sqlite3.connect(store_path)
+    assert con.execute("SELECT seq FROM sqlite_sequence WHERE name = 'node_series'"
+                       ).fetchall() == [(0,)]
+    assert con.execute("SELECT * FROM gpkg_ogr_contents").fetchall() == [("node_series", None)]
+    con.execute("UPDATE gpkg_ogr_contents SET feature_count = 7")       # as GDAL keeps one
+    con.commit()
+    con.close()
+    with Store.open(store_path, create=False) as store:
+        write_series(store, "cam2", "network", [], updates=[_row("cam2", 0, 0, TIMES[0])],
+                     drop_times=[])
+        assert store.query("SELECT feature_count FROM gpkg_ogr_contents")[0][0] is None
+        with store.transaction() as conn:
+            conn.execute("UPDATE gpkg_ogr_contents SET feature_count = 7")
+        write_nodes(store, "cam2", "e1", np.zeros(1), np.zeros(1), np.array([[1.0, 2.0, 3.0]]),
+                    np.ones(1), np.ones(1), np.ones(1, bool), np.zeros(1, bool),
+                    np.zeros(1, bool))
+        assert store.query("SELECT feature_count FROM gpkg_ogr_contents")[0][0] is None
+
+
 def test_one_date_is_read_through_the_index_not_the_whole_record(store_path):
     """The filter QGIS's temporal controller sends picks the date in series_dates and that
     date's rows by the series_time index (EXPLAIN QUERY PLAN: no scan of series)."""
