@@ -146,6 +146,23 @@ def test_the_view_follows_every_write_of_the_series(store_path):
     assert sorted(view.loc[view["camera"] == "cam2", "time_utc"].dt.day.unique()) == [2]
 
 
+def test_each_date_is_on_the_surface_of_its_epoch(tmp_path):
+    """A record with a second surface epoch from its third date: the view puts each date's
+    point on that date's epoch (the product file puts every date on the node's last one)."""
+    gpd = pytest.importorskip("geopandas")
+    path = tmp_path / "diphorm.gpkg"
+    with Store.open(path, crs=CRS) as store:
+        for epoch, z in (("e0", 812.25), ("e1", 809.75)):
+            write_nodes(store, "cam1", epoch, np.zeros(1), np.zeros(1),
+                        np.array([[500000.0, 4500000.5, z]]), np.ones(1), np.ones(1),
+                        np.ones(1, bool), np.zeros(1, bool), np.zeros(1, bool))
+        write_series(store, "cam1", "network", [_row("cam1", 0, i, t, "e0" if i < 2 else "e1")
+                                                for i, t in enumerate(TIMES)])
+    view = gpd.read_file(path, layer="node_series").sort_values("time_utc")
+    assert list(view["epoch"]) == ["e0", "e0", "e1", "e1"]
+    assert [g.z for g in view.geometry] == [812.25, 812.25, 809.75, 809.75]
+
+
 @pytest.mark.skipif(shutil.which("ogrinfo") is None, reason="GDAL's ogrinfo is not installed")
 def test_gdal_reads_the_view_as_a_point_z_layer_with_a_datetime_and_no_warning(store_path):
     """The system GDAL (3.6 on Debian 12, what QGIS 3.22 reads with): every feature read, no
