@@ -99,6 +99,8 @@ RUN_KEYS = {
     "workers": _POS_INT,
     "photo_cache": ((bool,), lambda v: True, "true or false"),
     "keep_products": ((str,), lambda v: v in ("latest", "all"), '"latest" or "all"'),
+    "series_window": ((int,), lambda v: v == 0 or v >= 2,
+                      "0 (the whole record) or a number of dates ≥ 2"),
     "control_roi": ((str, list), lambda v: bool(v) and (isinstance(v, str) or all(
         isinstance(x, str) for x in v)), "an ROI id or a list of ROI ids"),
     "executor": ((str,), lambda v: v in ("local", "dask"), '"local" or "dask"'),

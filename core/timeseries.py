@@ -44,6 +44,11 @@ gap is bridged by the longer pairs).
   cumulative displacement is 0 again (re-referenced to the new surface), and no pair or
   interpolation crosses the restart.
 
+* **A window.** :func:`solve_window` solves the last dates of a record with the earlier ones
+  frozen (known values): a daily run's series then costs its window, not the record
+  (``run.series_window``; the pipeline fixes each date by the solve in which it opened the
+  window, so the result is the record's whatever the history of runs).
+
 Units: mm, days; dates as float days (any origin). Arrays: ``[pair, node, component]``.
 """
 
@@ -53,7 +58,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["NetworkSolution", "pairs_for", "solve_network", "transient_changes", "PAIRINGS",
+__all__ = ["NetworkSolution", "pairs_for", "solve_network", "solve_window", "transient_changes",
+           "PAIRINGS",
            "WEIGHTINGS", "TRANSIENT_NCC_DROP", "TRANSIENT_LONGEST"]
 
 #: Pairing strategies (see :func:`pairs_for`).
@@ -255,20 +261,29 @@ def _median_rows(a: np.ndarray) -> np.ndarray:
     return s[n // 2] if n % 2 else (s[n // 2 - 1] + s[n // 2]) / 2.0
 
 
-def _solve_segment(t, pairs, w, seg, valid_p, ij=None):
+def _solve_segment(t, pairs, w, seg, valid_p, ij=None, n_known: int = 1):
     """Normal-equation solve of one segment of dates for one pattern of valid pairs.
 
-    Returns ``(rows, G, weights, interp_mask)``: the design restricted to the segment's dates
-    minus its anchor (the first date), so the caller solves ``G x = d`` with weights.
-    ``ij``: the pairs as a (P, 2) int array (made from ``pairs`` when not given).
+    Returns ``(G, weights, kinds, interp_mask)``: the design over the segment's dates, so the
+    caller solves ``G x = d`` with weights for the dates after the known ones. ``ij``: the
+    pairs as a (P, 2) int array (made from ``pairs`` when not given). ``n_known``: the
+    segment's first dates whose values are known — its anchor (1), or the frozen dates of a
+    windowed solve: they are one group with the anchor (connected through their known values),
+    and the pairs between two of them drop out.
     """
     lo, hi = seg
     m = hi - lo
     if ij is None:
         ij = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    inside = np.flatnonzero(np.asarray(valid_p, bool) & (ij[:, 0] >= lo) & (ij[:, 1] < hi))
+    inside = np.asarray(valid_p, bool) & (ij[:, 0] >= lo) & (ij[:, 1] < hi)
+    if n_known > 1:
+        inside &= ij[:, 1] >= lo + n_known
+    inside = np.flatnonzero(inside)
     a_in, b_in = ij[inside, 0] - lo, ij[inside, 1] - lo
-    comp = _components(m, zip(a_in.tolist(), b_in.tolist()))
+    edges = zip(a_in.tolist(), b_in.tolist())
+    if n_known > 1:
+        edges = [*((q, q + 1) for q in range(n_known - 1)), *edges]
+    comp = _components(m, edges)
     free = comp != comp[0]
     # dates of a group of their own, without data (linked to the record by interpolation only)
     lonely = free.copy()
@@ -359,6 +374,84 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
     -------
     NetworkSolution
     """
+    return _solve(t_days, pairs, disp_mm, sigma_mm, valid, restart, weighting, transient)
+
+
+def solve_window(t_days, pairs, disp_mm, sigma_mm, valid, frozen_disp_mm, frozen_sigma_mm,
+                 restart=None, weighting: str = "node", transient=None) -> NetworkSolution:
+    """:func:`solve_network` of the last dates of a record, its earlier dates known (frozen).
+
+    The dates ``0 … F−1`` (``F = len(frozen_disp_mm)``) keep the values given; the dates
+    ``F … T−1`` (the window) are solved by the same weighted least squares with the frozen
+    values as known: a pair with both ends frozen drops out, a pair from a frozen date into
+    the window ties the window to that date's value (when the node has one there), and the
+    interpolation and last-velocity equations of a gap may lean on frozen dates. A node whose
+    record runs through the last frozen date continues it; one without a value there (first
+    measured in the window, or restarted and not yet clear) starts at 0 on its first clear
+    date of the window, like a record's start. The 1σ of a window date adds, to the window's
+    own, the frozen dates' errors carried through the solve, taken as a cumulative record's
+    (independent increments: ``cov(x_a, x_b) = min(σ_a², σ_b²)``): exact for a chain, about
+    15 % above the whole record's σ for a regular ``k`` = 3 network (their values agree). ``F
+    = 0`` is :func:`solve_network` exactly.
+
+    Parameters
+    ----------
+    t_days, pairs, disp_mm, sigma_mm, valid, restart, weighting, transient
+        As :func:`solve_network`, over all ``T`` dates (``transient`` judges the frozen dates'
+        pairs too).
+    frozen_disp_mm : array (F, N, 3)
+        The frozen dates' cumulative displacement (mm; NaN where a node has no record).
+    frozen_sigma_mm : array (F, N)
+        Their 1σ (mm).
+
+    Returns
+    -------
+    NetworkSolution
+        Over all ``T`` dates; the frozen dates hold the values given (not flagged interpolated
+        nor start: those flags are the frozen rows' own).
+    """
+    fd = np.asarray(frozen_disp_mm, dtype=np.float64)
+    fs = np.asarray(frozen_sigma_mm, dtype=np.float64)
+    n = np.asarray(disp_mm).shape[1] if np.ndim(disp_mm) == 3 else -1
+    T = np.size(t_days)
+    if fd.ndim != 3 or fd.shape[1:] != (n, 3) or fs.shape != fd.shape[:2]:
+        raise ValueError(f"frozen_disp_mm must have shape (F, N={n}, 3) and frozen_sigma_mm "
+                         f"(F, N), got {fd.shape} and {fs.shape}")
+    if not fd.shape[0] < max(T, 1):
+        raise ValueError(f"{fd.shape[0]} frozen dates leave no date of the {T} to solve")
+    if fd.shape[0] == 0:
+        return _solve(t_days, pairs, disp_mm, sigma_mm, valid, restart, weighting, transient)
+    return _solve(t_days, pairs, disp_mm, sigma_mm, valid, restart, weighting, transient,
+                  frozen=(fd, fs))
+
+
+def _window_segments(fin, clear, cut: int, T: int) -> tuple:
+    """A node's segments ``(lo, hi, n_known)`` in a windowed solve (see :func:`solve_window`).
+
+    ``fin``: (F,) the node has a frozen value; ``clear``: (T,) not transient; ``cut``: its
+    restart (0 = none). A segment that runs through the last frozen date continues from the
+    run of frozen values that ends there (``n_known`` of them); another starts (0) on its first
+    clear date in the window. Segments wholly frozen are left out."""
+    F = fin.size
+    run = F
+    while run > 0 and fin[run - 1]:
+        run -= 1                                 # the frozen values ending at F − 1 start here
+    out = []
+    for a, b in [(0, cut), (cut, T)] if cut else [(0, T)]:
+        if b <= F:
+            continue
+        if a < F and fin[F - 1]:
+            lo = max(run, a)
+            out.append((lo, b, F - lo))
+        else:
+            out.append((_first_clear(~clear, max(a, F), b), b, 1))
+    return tuple(out)
+
+
+def _solve(t_days, pairs, disp_mm, sigma_mm, valid, restart, weighting, transient,
+           frozen=None) -> NetworkSolution:
+    """:func:`solve_network` (``frozen`` None) and :func:`solve_window` (``frozen`` = the
+    frozen dates' (F, N, 3) values and (F, N) σ)."""
     if weighting not in WEIGHTINGS:
         raise ValueError(f"weighting must be one of {', '.join(WEIGHTINGS)}, got {weighting!r}")
     t = np.asarray(t_days, dtype=np.float64)
@@ -392,6 +485,17 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
     # a pair's weight: its median σ over its valid nodes
     sig_p = np.array([np.median(s[q, ok[q]]) if ok[q].any() else np.inf for q in range(P)])
     w = np.where(np.isfinite(sig_p), 1.0 / np.square(sig_p), 0.0)
+    F = 0
+    if frozen is not None:
+        fd, fs = frozen
+        F = fd.shape[0]
+        fin = np.isfinite(fd).all(axis=2)                  # (F, N) a frozen value
+        if P:
+            # a pair with both ends frozen drops out; one from a frozen date counts for the
+            # nodes that have a value there
+            ok = ok & (ij[:, 1] >= F)[:, None]
+            back = np.flatnonzero(ij[:, 0] < F)
+            ok[back] &= fin[ij[back, 0]]
     if weighting == "node":
         # each node's own σ in each pair (zero where the node has no valid value)
         w_node = np.where(ok, 1.0 / np.square(np.where(ok, s, 1.0)), 0.0)
@@ -408,8 +512,12 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
     interp = np.zeros((T, N), dtype=bool)
     start = np.zeros((T, N), dtype=bool)
     measured = ok.any(axis=0) if P else np.zeros(N, bool)
+    if F:
+        out[:F], sig[:F] = fd, fs
+        measured = measured | fin[F - 1]                   # a record that goes on
 
-    # nodes with the same valid pairs and restart share their normal matrix
+    # nodes with the same valid pairs, restart and segments share their normal matrix:
+    # {(valid pairs, restart, ((lo, hi, known dates), …)): nodes}
     keys = {}
     # a node without restart: its valid pairs as they are and its first clear date, grouped
     # all at once (a loop over ~15 000 measured nodes at 18 MP cost ~0.5 s)
@@ -418,8 +526,19 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
     first = np.where(clear.any(axis=0), clear.argmax(axis=0), T) if T else np.zeros(N, int)
     plain = np.flatnonzero(measured & (restart == 0))
     if plain.size:
+        if F:
+            # a record through the last frozen date goes on from its run of frozen values;
+            # another starts on its first clear date of the window (_window_segments)
+            run = np.where(~fin, np.arange(F)[:, None], -1).max(axis=0) + 1
+            later = clear[F:]
+            first_w = np.where(later.any(axis=0), later.argmax(axis=0) + F, T)
+            seg_lo = np.where(fin[F - 1], run, first_w)
+            seg_known = np.where(fin[F - 1], F - run, 1)
+            tag = (seg_lo * (T + 1) + seg_known)[plain]
+        else:
+            tag = first[plain]
         key_rows = np.concatenate([np.packbits(ok_t[plain], axis=1),
-                                   first[plain].astype(">i8").view(np.uint8).reshape(-1, 8)],
+                                   tag.astype(">i8").view(np.uint8).reshape(-1, 8)],
                                   axis=1)
         _, group_of = np.unique(key_rows, axis=0, return_inverse=True)
         group_of = group_of.reshape(-1)
@@ -427,30 +546,38 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
         bounds = np.flatnonzero(np.diff(group_of[order])) + 1
         for members in np.split(plain[order], bounds):
             n = members[0]
-            keys[(ok_t[n].tobytes(), 0, (int(first[n]),))] = members
+            segs = ((int(seg_lo[n]), T, int(seg_known[n])),) if F else ((int(first[n]), T, 1),)
+            keys[(ok_t[n].tobytes(), 0, segs)] = members
     for n in np.flatnonzero(measured & (restart != 0)):
         cut = int(restart[n])
         valid_n = ok[:, n].copy()
         for q, (i, j) in enumerate(pairs):
             if i < cut <= j:
                 valid_n[q] = False
-        # a record begins on its first date that is not transient (also after a restart)
-        starts = tuple(_first_clear(covered[:, n], a, b) for a, b in [(0, cut), (cut, T)])
-        keys.setdefault((valid_n.tobytes(), cut, starts), []).append(n)
+        if F:
+            segs = _window_segments(fin[:, n], clear[:, n], cut, T)
+        else:
+            # a record begins on its first date that is not transient (also after a restart)
+            segs = tuple((_first_clear(covered[:, n], a, b), b, 1)
+                         for a, b in [(0, cut), (cut, T)])
+        keys.setdefault((valid_n.tobytes(), cut, segs), []).append(n)
     ij = np.array(pairs, dtype=np.int64).reshape(-1, 2)
-    for (vbytes, cut, starts), nodes in keys.items():
+    for (vbytes, cut, segs), nodes in keys.items():
         valid_p = np.frombuffer(vbytes, dtype=bool)
         nodes = np.asarray(nodes)
-        for lo, hi in zip(starts, [cut, T] if cut else [T]):
+        for lo, hi, known in segs:
             if hi - lo < 1:
                 continue
-            start[lo, nodes] = True
-            out[lo, nodes] = 0.0
-            sig[lo, nodes] = 0.0
-            if hi - lo == 1:
+            if known == 1:
+                start[lo, nodes] = True
+                out[lo, nodes] = 0.0
+                sig[lo, nodes] = 0.0
+            if hi - lo == known:
                 continue
-            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p, ij)
-            G = G[:, 1:]                              # the anchor (first date) is 0
+            G, wts, kinds, seg_interp = _solve_segment(t, pairs, w, (lo, hi), valid_p, ij,
+                                                       n_known=known)
+            G_known = G[:, :known]
+            G = G[:, known:]                          # the anchor (first date) is 0
             rhs = np.zeros((len(kinds), nodes.size, 3))
             wn = np.empty((len(kinds), nodes.size))   # weight of each row for each node
             data = kinds >= 0
@@ -462,6 +589,9 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
                 wn[~data] = _median_rows(wn[data])[None, :]
             elif not data.all():
                 wn[~data] = wts[~data, None]
+            if known > 1:
+                # the frozen dates' values are known: their part of each row goes to the right
+                rhs -= np.einsum("rk,knc->rnc", G_known, out[lo:lo + known][:, nodes])
             A = np.einsum("rk,rn,rl->nkl", G, wn, G)
             b = np.einsum("rk,rn,rnc->nkc", G, wn, rhs)
             try:
@@ -469,9 +599,22 @@ def solve_network(t_days, pairs, disp_mm, sigma_mm, valid, restart=None,
             except np.linalg.LinAlgError:
                 cov = np.linalg.pinv(A)
             x = np.einsum("nkl,nlc->knc", cov, b)
-            out[lo + 1:hi, nodes] = x
-            sd = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0, None))   # (n, k)
-            sig[lo + 1:hi, nodes] = sd.T * node_scale[nodes][None, :]
-            interp[lo:hi, nodes] = seg_interp[:, None]
+            out[lo + known:hi, nodes] = x
+            var = np.clip(np.diagonal(cov, axis1=1, axis2=2), 0, None)   # (n, k)
+            if known > 1:
+                # the frozen σ carried through: x = A⁻¹ Gᵀ W (d − G_known x_known)
+                carry = -(cov @ np.einsum("rl,rn,rf->nlf", G, wn, G_known))
+                # the frozen errors as a cumulative record's: independent increments, so
+                # cov(x_a, x_b) = min(σ_a², σ_b²) (exact for a chain)
+                v2 = np.square(sig[lo:lo + known][:, nodes])                 # (K, n)
+                cov_f = np.minimum(v2[:, None, :], v2[None, :, :])           # (K, K, n)
+                var = (var * np.square(node_scale[nodes])[:, None]
+                       + np.einsum("nkf,fgn,nkg->nk", carry, cov_f, carry))
+                sd = np.sqrt(var)
+                sig[lo + known:hi, nodes] = sd.T
+            else:
+                sd = np.sqrt(var)
+                sig[lo + 1:hi, nodes] = sd.T * node_scale[nodes][None, :]
+            interp[lo + known:hi, nodes] = seg_interp[known:, None]
     return NetworkSolution(disp_mm=out, sigma_mm=sig, interpolated=interp, start=start,
                            measured=measured, n_patterns=len(keys))

@@ -96,6 +96,8 @@ def test_good_site_loads(site_dir):
     (lambda s: s + "\n[run]\ntransient_ncc_drop = 1.5\n", "run.transient_ncc_drop",
      "an NCC margin in [0, 1)"),
     (lambda s: s + '\n[run]\nphoto_cache = "yes"\n', "run.photo_cache", "expected true/false"),
+    (lambda s: s + "\n[run]\nseries_window = 1\n", "run.series_window",
+     "0 (the whole record) or a number of dates ≥ 2"),
 ])
 def test_bad_site_names_key_and_file(site_dir, edit, key, words):
     p = site_dir / "site.toml"

@@ -97,6 +97,8 @@ def _file_hash(path) -> str | None:
 VEGETATION_SIGMA_PX = 8.0
 #: Default way of replacing the vegetation pixels (``run.vegetation``: ``fill`` | ``lowpass``).
 VEGETATION = "fill"
+#: Default ``run.series_window``: the dates a series solves again each day (0 = all of them).
+SERIES_WINDOW = 20
 #: Default σ (px) of the shading removed from each photo before correlation
 #: (``run.shading_sigma_px``; 0 = off).
 SHADING_SIGMA_PX = 2.0
@@ -117,7 +119,8 @@ def run_settings(site) -> dict:
             "shading_sigma_px": float(r.get("shading_sigma_px", SHADING_SIGMA_PX)),
             "transient_ncc_drop": float(r.get("transient_ncc_drop", TRANSIENT_NCC_DROP)),
             "photo_cache": bool(r.get("photo_cache", True)),
-            "keep_products": r.get("keep_products", "latest")}
+            "keep_products": r.get("keep_products", "latest"),
+            "series_window": int(r.get("series_window", SERIES_WINDOW))}
 
 
 def _dic_params(site, workers_per_unit):
@@ -366,6 +369,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
     rs = run_settings(site)
     pairing = options.pairing or rs["pairing"]
     k = options.k or rs["k"]
+    _series_window(rs, pairing, k)           # a window the pairing cannot use: before any pair
     creport = {"photos": len(photos), "pairing": pairing, "pairs_computed": 0,
                "pairs_failed": 0, "series_rows": 0}
     report.cameras[cam_id] = creport
@@ -456,7 +460,7 @@ def process_camera(site, store, cam_id: str, photos: list, options: RunOptions, 
             _keep_next_photos(kept, tasks, photos, pairing, k, epoch_starts)
     progress_text(f"{cam_id}: time series")
     _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
-                  report, known)
+                  report, known, k=k)
     _drift(site, store, cam_id, photos, report)
     # collapse detection and the ROI levels follow each new series; done once per series (a
     # run killed before them does them next time)
@@ -573,144 +577,441 @@ def _drift(site, store, cam_id, photos, report) -> None:
         log.warning("%s: %s", cam_id, w)
 
 
-def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
-                  report, known=None):
-    """Solve the camera's network and write its series when its pairs changed.
+def _series_window(rs, pairing: str, k: int) -> int:
+    """The dates a windowed series solves again each day (``run.series_window``; 0 = the whole
+    record). The ``reference`` pairing solves the whole record: a photo's value is its own
+    pair, and a pair may reach back to the epoch's first photo."""
+    window = int(rs["series_window"])
+    if window == 0 or pairing == "reference":
+        return 0
+    if pairing == "network" and window <= k:
+        raise ConfigError(f"run.series_window = {window} must be 0 (the whole record) or more "
+                          f"than k = {k}: a photo is judged (transient test) and frozen once "
+                          "its next k photos are paired with it")
+    return window
 
-    The rows written are those of new dates and those the solve changed (a network's new day
-    moves its last dates, not the masked nodes nor the record's start), against the series
-    kept in ``cache/series/CAMERA.npz`` when that file is of the store's series; otherwise
-    the whole series. ``known``: ``{pair id: node arrays}`` of the pairs this run wrote (not
-    read back)."""
+
+def _restarts(store, cam_id, photos, epochs, restart_m: float, n_nodes: int) -> np.ndarray:
+    """(N,) the date index where each node restarts (its ground moved with a new surface
+    epoch by more than ``restart_m``; NaN on one side counts as moved), 0 = none."""
     from ..store import _monitoring as ms
-    from ..timeseries import TRANSIENT_LONGEST, solve_network, transient_changes
 
-    done = {}
-    for s in set(settings.values()):
-        done.update(ms.done_pairs(store, cam_id, s))
-    used = [(i, j) for i, j in pairs if done.get((photos[i].image, photos[j].image),
-                                                 (None, ""))[1] == "done"]
-    ids = [done[(photos[i].image, photos[j].image)][0] for i, j in used]
-    # the pairs by what they are, not by row id: the ids follow the order in which the units
-    # completed, which differs from one run (or executor) to the next
-    key = _hash({"pairs": [(photos[i].image, photos[j].image, settings[epochs[i].id])
-                           for i, j in used],
-                 "photos": [p.image for p in photos], "pairing": pairing,
-                 "restart_m": rs["restart_m"], "weighting": rs["weighting"],
-                 **({"transient_ncc_drop": rs["transient_ncc_drop"],
-                     "transient_longest": TRANSIENT_LONGEST}
-                    if rs["transient_ncc_drop"] > 0 else {})})
-    meta_key = f"series:{cam_id}"
-    if store.meta(meta_key) == key:
-        return
-    ep0 = epochs[0].id
-    xyz0 = ms.node_positions(store, cam_id, ep0)
-    n_nodes = len(xyz0)
-    if n_nodes == 0:
-        return
-    # the statuses of every node as codes, the values of the nodes some pair measured only
-    # (the others have no series value: a third of an 18 MP grid is measured)
-    arrays = ms.coded_pair_arrays(
-        store, ids, n_nodes, known=known, cache_dir=Path(site.root) / "cache" / "pairs" / cam_id,
-        values_of=_any_ok)
-    cols = arrays.nodes
-    valid = arrays.codes[:, cols] == arrays.code("ok")
-    d, sig = arrays.d_mm, arrays.sigma_mm
-    # a patch under snow (a fog patch…) on one photo alone: its pairs of that photo are left out
-    transient = np.zeros((len(photos), n_nodes), bool)
-    transient[:, cols] = transient_changes(used, arrays.ncc, valid, len(photos),
-                                           drop=rs["transient_ncc_drop"])
-    # a node whose ground moved with a new surface epoch restarts there (re-referenced)
     restart = np.zeros(n_nodes, dtype=np.int64)
-    prev = xyz0
+    prev = ms.node_positions(store, cam_id, epochs[0].id)
     for i in range(1, len(photos)):
         if epochs[i].id != epochs[i - 1].id:
             cur = ms.node_positions(store, cam_id, epochs[i].id)
             if len(cur) == n_nodes:
                 with np.errstate(invalid="ignore"):
                     moved = np.linalg.norm(cur - prev, axis=1)
-                changed = ~(moved <= rs["restart_m"])   # NaN (no depth on one side) too
+                changed = ~(moved <= restart_m)   # NaN (no depth on one side) too
                 restart[changed & (restart == 0)] = i
                 prev = cur
-    t0 = photos[0].time_utc
-    t_days = np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos])
-    sol = _widen(solve_network(t_days, used, d, sig, valid, restart=restart[cols],
-                               weighting=rs["weighting"], transient=transient[:, cols]),
-                 cols, n_nodes)
-    vel = sol.velocity_mm_d(t_days)
-    never = _never_status(arrays.vocab, arrays.codes)
-    epoch_ids = list(dict.fromkeys(e.id for e in epochs))
-    vocab = sorted(set(never.tolist()) | {"ok", "interpolated", "transient"})
-    code = {v: i for i, v in enumerate(vocab)}
-    never_code = np.array([code[v] for v in never.tolist()], np.int8)
-    times = [p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-             for p in photos]
+    return restart
+
+
+@dataclass
+class _SeriesRecord:
+    """What every date of a camera's series shares: its dates, epochs, restarts, vocabularies."""
+
+    cam_id: str
+    photos: list
+    epochs: list
+    pairing: str
+    restart: np.ndarray          # (N,)
+    t_days: np.ndarray           # (T,)
+    times: list                  # UTC text of each date
+    epoch_ids: list
+    vocab: list                  # status names, sorted; flags[..., 1] are codes into it
+
+    def rows(self, sol, vel, transient, never, dates, lo: int = 0):
+        """``(vals (n, N, 6), flags (n, N, 4))`` of the record's dates ``dates`` from a
+        solution over the dates ``lo…``: east, north, up, magnitude, σ, velocity; epoch code,
+        status code, interpolated, restart (a record's start after the first date)."""
+        code = {v: i for i, v in enumerate(self.vocab)}
+        never_code = np.array([code[v] for v in never.tolist()], np.int8)
+        restart = self.restart
+        vals = np.empty((len(dates), restart.size, 6))
+        flags = np.empty((len(dates), restart.size, 4), np.int8)
+        for r, ti in enumerate(dates):
+            li = ti - lo
+            disp = sol.disp_mm[li]
+            vals[r, :, :3] = disp
+            vals[r, :, 3] = np.linalg.norm(disp, axis=1)
+            vals[r, :, 4] = sol.sigma_mm[li]
+            vals[r, :, 5] = vel[li]
+            # a node restarted at q is on its new epoch from q on, on the first before
+            on_new = (restart == 0) | (ti >= restart)
+            flags[r, :, 0] = np.where(on_new, self.epoch_ids.index(self.epochs[ti].id),
+                                      self.epoch_ids.index(self.epochs[0].id))
+            flags[r, :, 1] = np.where(~sol.measured, never_code,
+                                      np.where(transient[li], code["transient"],
+                                               np.where(sol.interpolated[li],
+                                                        code["interpolated"], code["ok"])))
+            flags[r, :, 2] = sol.interpolated[li]
+            flags[r, :, 3] = sol.start[li] & (ti > 0)
+        return vals, flags
+
+    def store_rows(self, dates, vals, flags) -> list:
+        """The ``series`` rows (tuples in its column order) of the dates ``dates`` (record
+        indices) and the nodes whose row is chosen in ``flags`` (−1 in the status: skipped)."""
+        from ..store import _monitoring as ms
+
+        out = []
+        for r, ti in enumerate(dates):
+            idx = np.flatnonzero(flags[r, :, 1] >= 0)
+            if idx.size == 0:
+                continue
+            n = idx.size
+            cols = [ms.floats_or_none(vals[r, idx, c]) for c in range(6)]
+            f = flags[r, idx]
+            out.extend(zip([self.cam_id] * n, idx.tolist(),
+                           [self.epoch_ids[e] for e in f[:, 0].tolist()],
+                           [self.times[ti]] * n, [self.photos[ti].day] * n, *cols,
+                           f[:, 2].astype(int).tolist(), f[:, 3].astype(int).tolist(),
+                           [self.vocab[c] for c in f[:, 1].tolist()], [self.pairing] * n))
+        return out
+
+
+def _changed_rows(before, times, dates, vals, flags, vocab, epoch_ids) -> np.ndarray:
+    """``flags`` with the status of the rows equal to the cached ones (``before``) set to −1
+    (not written); the dates the cache lacks are kept whole."""
+    flags = flags.copy()
+    old_t = {t: i for i, t in enumerate(before["times"].tolist())}
+    for r, ti in enumerate(dates):
+        oi = old_t.get(times[ti])
+        if oi is None:
+            continue
+        v0, f0 = before["vals"][oi], before["flags"][oi].copy()
+        # the codes of the cached status and epoch names in this solve's vocabularies
+        f0[:, 1] = _recode(f0[:, 1], before["status_vocab"], vocab)
+        f0[:, 0] = _recode(f0[:, 0], before["epoch_vocab"], epoch_ids)
+        same = ((vals[r] == v0) | (np.isnan(vals[r]) & np.isnan(v0))).all(axis=1)
+        same &= (flags[r] == f0).all(axis=1)
+        flags[r, same, 1] = -1
+    return flags
+
+
+def _write_series(site, store, cam_id, photos, epochs, pairs, settings, pairing, rs, creport,
+                  report, known=None, k: int | None = None):
+    """Solve the camera's network and write its series when its pairs changed.
+
+    The rows written are those of new dates and those the solve changed (a network's new day
+    moves its last dates, not the masked nodes nor the record's start), against the series
+    kept in ``cache/series/CAMERA.npz`` when that file is of the store's series; otherwise
+    the whole series. ``known``: ``{pair id: node arrays}`` of the pairs this run wrote (not
+    read back). With ``run.series_window`` = W and more than W dates, only the last W dates
+    are solved again (:func:`_write_windowed`)."""
+    from ..store import _monitoring as ms
+    from ..timeseries import TRANSIENT_LONGEST
+
+    k = rs["k"] if k is None else k
+    done = {}
+    for s in set(settings.values()):
+        done.update(ms.done_pairs(store, cam_id, s))
+    used = [(i, j) for i, j in pairs if done.get((photos[i].image, photos[j].image),
+                                                 (None, ""))[1] == "done"]
+    ids = [done[(photos[i].image, photos[j].image)][0] for i, j in used]
+    window = _series_window(rs, pairing, k)
     T = len(photos)
-    # the series as arrays: the 6 values, the epoch, status, interpolated and restart flags
-    vals = np.empty((T, n_nodes, 6))
-    flags = np.empty((T, n_nodes, 4), np.int8)
-    for ti in range(T):
-        disp = sol.disp_mm[ti]
-        vals[ti, :, :3] = disp
-        vals[ti, :, 3] = np.linalg.norm(disp, axis=1)
-        vals[ti, :, 4] = sol.sigma_mm[ti]
-        vals[ti, :, 5] = vel[ti]
-        # a node restarted at r is on its new epoch from r on, on the first before
-        on_new = (restart == 0) | (ti >= restart)
-        flags[ti, :, 0] = np.where(on_new, epoch_ids.index(epochs[ti].id),
-                                   epoch_ids.index(epochs[0].id))
-        flags[ti, :, 1] = np.where(~sol.measured, never_code,
-                                   np.where(transient[ti], code["transient"],
-                                            np.where(sol.interpolated[ti], code["interpolated"],
-                                                     code["ok"])))
-        flags[ti, :, 2] = sol.interpolated[ti]
-        flags[ti, :, 3] = sol.start[ti] & (ti > 0)
+    windowed = 0 < window < T
+    # the pairs by what they are, not by row id: the ids follow the order in which the units
+    # completed, which differs from one run (or executor) to the next
+    what = {"photos": [p.image for p in photos], "pairing": pairing,
+            "restart_m": rs["restart_m"], "weighting": rs["weighting"],
+            **({"transient_ncc_drop": rs["transient_ncc_drop"],
+                "transient_longest": TRANSIENT_LONGEST}
+               if rs["transient_ncc_drop"] > 0 else {})}
+    # a record no longer than the window is the whole record's solve, whatever the window
+    key = _hash({"pairs": [(photos[i].image, photos[j].image, settings[epochs[i].id])
+                           for i, j in used], **what,
+                 **({"series_window": window} if windowed else {})})
+    meta_key = f"series:{cam_id}"
+    if store.meta(meta_key) == key:
+        return
+    n_nodes = len(ms.node_positions(store, cam_id, epochs[0].id))
+    if n_nodes == 0:
+        return
+    restart = _restarts(store, cam_id, photos, epochs, rs["restart_m"], n_nodes)
+    t0 = photos[0].time_utc
+    rec = _SeriesRecord(
+        cam_id=cam_id, photos=photos, epochs=epochs, pairing=pairing, restart=restart,
+        t_days=np.array([(p.time_utc - t0).total_seconds() / 86400.0 for p in photos]),
+        times=[p.time_utc.astimezone(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+               for p in photos],
+        epoch_ids=list(dict.fromkeys(e.id for e in epochs)), vocab=[])
     cache = Path(site.root) / "cache" / "series" / f"{cam_id}.npz"
-    before = _cached_series(cache, store.meta(meta_key), n_nodes, pairing)
-    inserts, updates, drop = [], [], None
-    if before is None:
-        changed = [np.ones(n_nodes, bool)] * T
-        is_new = [True] * T
+    pair_cache = Path(site.root) / "cache" / "pairs" / cam_id
+    if windowed:
+        # each date's fingerprint: what its value is made of up to it (a windowed series
+        # resumes after the dates whose fingerprints the store kept)
+        chain = _date_chain(rec, used, settings,
+                            _hash({k: v for k, v in what.items() if k != "photos"}))
+        _write_windowed(store, rec, used, ids, known, pair_cache, cache, rs, window, k,
+                        (meta_key, key), chain, creport)
+        return
+    _write_whole(store, rec, used, ids, known, pair_cache, cache, rs, (meta_key, key), creport)
+
+
+def _series_solve(rec, pairs, arrays, rows, rs, lo: int, hi: int, frozen=None):
+    """One solve of the dates ``lo…hi−1`` of the record over ``pairs`` (record indices; the
+    rows ``rows`` of ``arrays``, None = all): the transient test, the network solve (windowed
+    when ``frozen`` = (F, N, 3) values and (F, N) σ of the dates ``lo…lo+F−1``), widened to
+    all nodes. Returns ``(sol, vel, transient, never)`` over the dates ``lo…hi−1``."""
+    from ..timeseries import solve_network, solve_window, transient_changes
+
+    n_nodes = rec.restart.size
+    cols = arrays.nodes
+    local = [(i - lo, j - lo) for i, j in pairs]
+    pick = (lambda a: a) if rows is None else (lambda a: a[rows])
+    codes = pick(arrays.codes)
+    valid = codes[:, cols] == arrays.code("ok")
+    d, sig, ncc = pick(arrays.d_mm), pick(arrays.sigma_mm), pick(arrays.ncc)
+    # a patch under snow (a fog patch…) on one photo alone: its pairs of that photo are left out
+    transient = np.zeros((hi - lo, n_nodes), bool)
+    transient[:, cols] = transient_changes(local, ncc, valid, hi - lo,
+                                           drop=rs["transient_ncc_drop"])
+    # a node whose ground moved with a new surface epoch restarts there (re-referenced)
+    # (before the dates solved it cuts no pair; after them it is not there yet)
+    r = rec.restart[cols]
+    restart = np.where((r > lo) & (r < hi), r - lo, 0)
+    t = rec.t_days[lo:hi]
+    if frozen is None:
+        sol = solve_network(t, local, d, sig, valid, restart=restart,
+                            weighting=rs["weighting"], transient=transient[:, cols])
     else:
+        sol = solve_window(t, local, d, sig, valid, frozen[0][:, cols], frozen[1][:, cols],
+                           restart=restart, weighting=rs["weighting"],
+                           transient=transient[:, cols])
+    sol = _widen(sol, cols, n_nodes)
+    return sol, sol.velocity_mm_d(t), transient, _never_status(arrays.vocab, codes)
+
+
+def _write_whole(store, rec, used, ids, known, pair_cache, cache, rs, meta, creport):
+    """The whole record's solve, and the rows that changed against the cached series."""
+    from ..store import _monitoring as ms
+
+    n_nodes = rec.restart.size
+    # the statuses of every node as codes, the values of the nodes some pair measured only
+    # (the others have no series value: a third of an 18 MP grid is measured)
+    arrays = ms.coded_pair_arrays(store, ids, n_nodes, known=known, cache_dir=pair_cache,
+                                  values_of=_any_ok)
+    T = len(rec.photos)
+    sol, vel, transient, never = _series_solve(rec, used, arrays, None, rs, 0, T)
+    rec.vocab = sorted(set(never.tolist()) | {"ok", "interpolated", "transient"})
+    vals, flags = rec.rows(sol, vel, transient, never, range(T))
+    before = _cached_series(cache, store.meta(meta[0]), n_nodes, rec.pairing)
+    drop = None
+    is_new = np.ones(T, bool)
+    if before is not None:
         # what the store holds is the series cached here (same key): only the dates that are
         # new and the rows the solve changed are written (a new day of the network changes
         # its last dates; masked nodes and the record's start never change)
-        old_t = {t: i for i, t in enumerate(before["times"].tolist())}
-        drop = [t for t in old_t if t not in set(times)]
-        is_new = [t not in old_t for t in times]
-        changed = []
-        for ti, t in enumerate(times):
-            if is_new[ti]:
-                changed.append(np.ones(n_nodes, bool))
-                continue
-            oi = old_t[t]
-            v0, f0 = before["vals"][oi], before["flags"][oi].copy()
-            # the codes of the cached status and epoch names in this solve's vocabularies
-            f0[:, 1] = _recode(f0[:, 1], before["status_vocab"], vocab)
-            f0[:, 0] = _recode(f0[:, 0], before["epoch_vocab"], epoch_ids)
-            same = ((vals[ti] == v0) | (np.isnan(vals[ti]) & np.isnan(v0))).all(axis=1)
-            same &= (flags[ti] == f0).all(axis=1)
-            changed.append(~same)
-    for ti, p in enumerate(photos):
-        idx = np.flatnonzero(changed[ti])
-        if idx.size == 0:
-            continue
-        n = idx.size
-        cols = [ms.floats_or_none(vals[ti, idx, c]) for c in range(6)]
-        f = flags[ti, idx]
-        rows = zip([cam_id] * n, idx.tolist(), [epoch_ids[e] for e in f[:, 0].tolist()],
-                   [times[ti]] * n, [p.day] * n, *cols, f[:, 2].astype(int).tolist(),
-                   f[:, 3].astype(int).tolist(), [vocab[c] for c in f[:, 1].tolist()],
-                   [pairing] * n)
-        (inserts if is_new[ti] else updates).extend(rows)
-    ms.write_series(store, cam_id, pairing, inserts, meta=(meta_key, key), updates=updates,
+        old_t = set(before["times"].tolist())
+        drop = [t for t in before["times"].tolist() if t not in set(rec.times)]
+        is_new = np.array([t not in old_t for t in rec.times])
+        write = _changed_rows(before, rec.times, range(T), vals, flags, rec.vocab,
+                              rec.epoch_ids)
+    else:
+        write = flags
+    new = np.flatnonzero(is_new)
+    old = np.flatnonzero(~is_new)
+    inserts = rec.store_rows(new, vals[new], write[new])
+    updates = rec.store_rows(old, vals[old], write[old])
+    ms.write_series(store, rec.cam_id, rec.pairing, inserts, meta=meta, updates=updates,
                     drop_times=drop)
-    _cache_series(cache, key, pairing, times, vals, flags, vocab, epoch_ids)
+    _cache_series(cache, meta[1], rec.pairing, rec.times, vals, flags, rec.vocab, rec.epoch_ids)
     creport["series_rows"] = T * n_nodes
     creport["series_rows_written"] = len(inserts) + len(updates)
     creport["nodes_measured"] = int(sol.measured.sum())
-    creport["nodes_restarted"] = int(((restart > 0) & sol.measured).sum())
+    creport["nodes_restarted"] = int(((rec.restart > 0) & sol.measured).sum())
     creport["transient_cells"] = int((transient & sol.measured[None, :]).sum())
+
+
+def _date_chain(rec, used, settings, seed: str) -> list:
+    """Each date's fingerprint: the previous one's, the photo (name, time, epoch) and the pairs
+    that end on it (what a windowed value of that date and the later ones is made of)."""
+    ending: dict = {}
+    for i, j in used:
+        ending.setdefault(j, []).append((rec.photos[i].image, settings[rec.epochs[i].id]))
+    out, h = [], seed
+    for j, p in enumerate(rec.photos):
+        h = _hash([h, p.image, rec.times[j], rec.epochs[j].id, sorted(ending.get(j, []))])
+        out.append(h)
+    return out
+
+
+def _chain_entry(cam_id: str, window: int, chain: list) -> tuple:
+    return f"series_dates:{cam_id}", json.dumps({"window": window, "dates": chain})
+
+
+def _stored_chain(store, cam_id: str, window: int) -> list:
+    """The date fingerprints of the store's series when it was made with this window."""
+    raw = store.meta(_chain_entry(cam_id, window, [])[0])
+    try:
+        c = json.loads(raw) if raw else {}
+    except ValueError:
+        return []
+    return list(c.get("dates", [])) if c.get("window") == window else []
+
+
+def _window_reach(pairing: str, k: int) -> int:
+    """Dates before a window that its solve reads: the pairs into the window reach back k
+    (at least the two dates a gap's last velocity uses), and each of those dates' transient
+    test needs its own k before."""
+    kk = k if pairing == "network" else 1
+    return max(kk, 2) + kk
+
+
+def _write_windowed(store, rec, used, ids, known, pair_cache, cache, rs, window: int, k: int,
+                    meta, chain, creport):
+    """A windowed series (``run.series_window`` = W, more than W dates): each date's value is
+    the one of the solve made when it was the first of the last W dates (the solve of the
+    dates ``j…j+W−1`` over their pairs and those into them from the frozen dates before j);
+    the last W dates are those of the last solve.
+
+    The solves are those of the record itself, whatever the history of runs: the store's
+    date fingerprints (``series_dates:CAMERA``) say up to which date the stored values are
+    of this record; the solves after it are made one by one (a day's run makes one, a
+    reprocessing all, each over the W dates), and only their dates' rows are written."""
+    from ..store import _monitoring as ms
+
+    T = len(rec.photos)
+    n_nodes = rec.restart.size
+    old = _stored_chain(store, rec.cam_id, window)
+    same = 0
+    while same < min(len(old), T) and old[same] == chain[same]:
+        same += 1
+    # the first solve to make: that of the first W dates, or the one that first sees a date
+    # whose fingerprint changed; it rewrites the dates from its window's first on
+    reach = _window_reach(rec.pairing, k)
+    before = _cached_series(cache, store.meta(meta[0]), n_nodes, rec.pairing)
+    while True:
+        first_solve = min(T, max(window, same + 1))
+        c0 = first_solve - window
+        lo0 = max(0, c0 - reach)
+        tail = _frozen_rows(store, rec, before, range(lo0, c0))
+        if tail is not None:
+            break
+        same = 0                                  # the whole series again
+    sel = [q for q, (i, j) in enumerate(used) if i >= lo0]
+    frozen_vals, frozen_flags = tail
+    has_tail = np.zeros(n_nodes, bool)
+    if c0 > lo0:
+        has_tail = np.isfinite(frozen_vals[:, :, 0]).any(axis=0)
+    arrays = ms.coded_pair_arrays(store, [ids[q] for q in sel], n_nodes, known=known,
+                                  cache_dir=pair_cache,
+                                  values_of=lambda v, c: _any_ok(v, c) | has_tail)
+    rec.vocab = sorted({*frozen_flags["vocab"], *arrays.vocab.tolist(), "ok", "interpolated",
+                        "transient"})
+    frozen_flags = _recode_flags(frozen_flags, rec.vocab, rec.epoch_ids)
+    # the values (6) and flags (4) of every date made so far, by record index
+    vals = {ti: frozen_vals[r] for r, ti in enumerate(range(lo0, c0))}
+    flags = {ti: frozen_flags["flags"][r] for r, ti in enumerate(range(lo0, c0))}
+    ij = np.array([used[q] for q in sel], np.int64).reshape(-1, 2)
+    cells = transient_cells = restarted = 0
+    for n_dates in range(first_solve, T + 1):
+        s = n_dates - window            # the window's first date (0: the first W dates)
+        lo = max(0, s - reach)
+        rows = np.flatnonzero((ij[:, 0] >= lo) & (ij[:, 1] < n_dates))
+        frozen = None
+        if s > 0:
+            fv = np.stack([vals[ti] for ti in range(lo, s)])
+            frozen = (fv[:, :, :3], fv[:, :, 4])
+        sol, vel, transient, never = _series_solve(
+            rec, [tuple(p) for p in ij[rows].tolist()], arrays, rows, rs, lo, n_dates, frozen)
+        out = [s] if n_dates < T else list(range(s, T))
+        v, f = rec.rows(sol, vel, transient, never, out, lo)
+        for r, ti in enumerate(out):
+            vals[ti], flags[ti] = v[r], f[r]
+        for ti in [ti for ti in vals if ti < min(c0, s + 1 - reach)]:
+            del vals[ti], flags[ti]      # a frozen date no later solve reads
+        cells = int(sol.measured.sum())
+        restarted = int(((rec.restart > 0) & sol.measured).sum())
+        transient_cells = int((transient[s - lo:] & sol.measured[None, :]).sum())
+    dates = list(range(c0, T))
+    v_out = np.stack([vals[ti] for ti in dates])
+    f_out = np.stack([flags[ti] for ti in dates])
+    # the cache holds the store's rows from the first date rewritten on (it holds the
+    # record's last dates from its "first"): the rows that changed are written, the dates
+    # that left the record dropped; otherwise every row from that date on is written again
+    drop_times, drop_from, stored = None, None, set()
+    if before is not None and int(before["first"]) <= c0:
+        cached = before["times"].tolist()[c0 - int(before["first"]):]
+        stored = set(cached)
+        drop_times = [t for t in cached if t not in set(rec.times)]
+        write = _changed_rows(before, rec.times, dates, v_out, f_out, rec.vocab, rec.epoch_ids)
+    else:
+        write = f_out
+        if c0 > 0:
+            drop_times, drop_from = [], rec.times[c0]
+    is_new = np.array([rec.times[ti] not in stored for ti in dates])
+    new, upd = np.flatnonzero(is_new), np.flatnonzero(~is_new)
+    inserts = rec.store_rows([dates[r] for r in new], v_out[new], write[new])
+    updates = rec.store_rows([dates[r] for r in upd], v_out[upd], write[upd])
+    ms.write_series(store, rec.cam_id, rec.pairing, inserts,
+                    meta=[meta, _chain_entry(rec.cam_id, window, chain)], updates=updates,
+                    drop_times=drop_times, drop_from=drop_from)
+    # the next day's solve reads the frozen dates before its window and compares its window
+    keep = [ti for ti in sorted(vals) if ti >= T + 1 - window - reach]
+    _cache_series(cache, meta[1], rec.pairing, [rec.times[ti] for ti in keep],
+                  np.stack([vals[ti] for ti in keep]), np.stack([flags[ti] for ti in keep]),
+                  rec.vocab, rec.epoch_ids, first=keep[0])
+    creport["series_rows"] = T * n_nodes
+    creport["series_rows_written"] = len(inserts) + len(updates)
+    creport["series_solves"] = T + 1 - first_solve
+    creport["series_window"] = window
+    creport["nodes_measured"] = cells
+    creport["nodes_restarted"] = restarted
+    creport["transient_cells"] = transient_cells
+
+
+def _frozen_rows(store, rec, before, dates):
+    """``(vals (n, N, 6), {"flags": (n, N, 4), "vocab", "epoch_vocab"})`` of the stored
+    (frozen) dates ``dates``: from the series cache when it holds them, else from the store.
+    None when the store lacks one of them (the series is then solved from its start)."""
+    from ..store import _monitoring as ms
+
+    dates = list(dates)
+    N = rec.restart.size
+    if before is not None:
+        at = {t: i for i, t in enumerate(before["times"].tolist())}
+        if all(rec.times[ti] in at for ti in dates):
+            idx = [at[rec.times[ti]] for ti in dates]
+            return (before["vals"][idx].reshape(len(dates), N, 6),
+                    {"flags": before["flags"][idx].reshape(len(dates), N, 4),
+                     "vocab": [str(v) for v in before["status_vocab"].tolist()] or ["ok"],
+                     "epoch_vocab": [str(v) for v in before["epoch_vocab"].tolist()]})
+    vals = np.full((len(dates), N, 6), np.nan)
+    flags = np.zeros((len(dates), N, 4), np.int8)
+    vocab = {"ok", "interpolated", "transient"}
+    rows = ms.series_rows_at(store, rec.cam_id, [rec.times[ti] for ti in dates])
+    vocab |= {r[9] for r in rows}
+    vocab = sorted(vocab)
+    code = {v: i for i, v in enumerate(vocab)}
+    at = {rec.times[ti]: r for r, ti in enumerate(dates)}
+    seen = np.zeros(len(dates), bool)
+    for r in rows:
+        i, n = at[r[0]], int(r[1])
+        seen[i] = True
+        vals[i, n] = [np.nan if x is None else x for x in r[2:8]]
+        e = r[8]
+        flags[i, n] = (rec.epoch_ids.index(e) if e in rec.epoch_ids else -1, code[r[9]],
+                       int(r[10]), int(r[11]))
+    if not seen.all():
+        log.warning("%s: the series rows of %d frozen dates are missing; the series is "
+                    "solved again from its start", rec.cam_id, int((~seen).sum()))
+        return None
+    return vals, {"flags": flags, "vocab": vocab, "epoch_vocab": rec.epoch_ids}
+
+
+def _recode_flags(frozen, vocab, epoch_ids) -> dict:
+    """The frozen rows' flags with their status and epoch codes in ``vocab``/``epoch_ids``."""
+    f = frozen["flags"].copy()
+    if f.size:
+        f[..., 1] = _recode(f[..., 1], frozen["vocab"], vocab)
+        f[..., 0] = _recode(f[..., 0], frozen["epoch_vocab"], epoch_ids)
+    return {**frozen, "flags": f}
 
 
 def _recode(codes: np.ndarray, old_vocab, new_vocab) -> np.ndarray:
@@ -743,12 +1044,16 @@ def _cached_series(path: Path, stored_key, n_nodes: int, pairing: str):
         c["vals"][:, cols] = kept
     if c["vals"].shape[1:] != (n_nodes, 6) or c["flags"].shape != (*c["vals"].shape[:2], 4):
         return None
+    c["first"] = int(c.get("first", 0))      # the record index of its first date
     return c
 
 
-def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids) -> None:
+def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids,
+                  first: int = 0) -> None:
     """Keep the series just written (after the store's commit: a kill before this leaves the
-    older file, whose key no longer matches, and the next run writes the whole series)."""
+    older file, whose key no longer matches, and the next run writes the whole series).
+    ``first``: the record index of the first date kept (a windowed series keeps its last
+    dates only)."""
     import os
 
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -758,7 +1063,7 @@ def _cache_series(path: Path, key, pairing, times, vals, flags, vocab, epoch_ids
         cols = np.flatnonzero(~np.isnan(vals).all(axis=(0, 2)))
         np.savez(tmp, key=np.array(key), pairing=np.array(pairing), times=np.array(times),
                  cols=cols, vals=vals[:, cols], flags=flags, status_vocab=np.array(vocab),
-                 epoch_vocab=np.array(epoch_ids))
+                 epoch_vocab=np.array(epoch_ids), first=np.array(int(first)))
         tmp.replace(path)
     except OSError as exc:        # the store is right; the next run rewrites it all
         log.warning("series cache %s not written: %s", path, exc)

@@ -398,22 +398,31 @@ def node_positions(store, camera: str, epoch: str):
 
 
 def write_series(store, camera: str, pairing: str, rows, meta=None, updates=(),
-                 drop_times=None) -> None:
+                 drop_times=None, drop_from: str | None = None) -> None:
     """Write a camera's time series in one transaction.
 
     By default the series is replaced with ``rows`` (tuples in the ``series`` column order).
     With ``drop_times`` (a list, possibly empty) it is changed in place instead: the rows of
     those dates are deleted, each of ``updates`` (same tuples) replaces the row of its
     ``(camera, node_id, time_utc)``, and ``rows`` are inserted — what a new day changes.
-    ``meta = (key, value)``: a ``diphorm_meta`` entry set in the same transaction (the key of
-    the series the rows are).
+    ``drop_from`` (a UTC time): the rows from that date on are deleted as well (a windowed
+    series rewritten from there). ``meta = (key, value)``, or a list of them: ``diphorm_meta``
+    entries set in the same transaction (the key of the series the rows are). The collapse
+    flags are applied again to the rows written only.
     """
+    written = [r[3] for r in rows] + [r[3] for r in updates]
     with store.transaction() as conn:
-        if drop_times is None:
+        if drop_times is None and drop_from is None:
             conn.execute("DELETE FROM series WHERE camera = ?", (camera,))
+            since = ""
         else:
             conn.executemany("DELETE FROM series WHERE camera = ? AND time_utc = ?",
-                             [(camera, t) for t in drop_times])
+                             [(camera, t) for t in drop_times or ()])
+            if drop_from is not None:
+                conn.execute("DELETE FROM series WHERE camera = ? AND time_utc >= ?",
+                             (camera, drop_from))
+            # the rows not written keep their collapse flags
+            since = min(written) if written else None
             conn.executemany(
                 "UPDATE series SET epoch = ?, day = ?, de_mm = ?, dn_mm = ?, dz_mm = ?, "
                 "mag_mm = ?, sigma_mm = ?, vel_mm_d = ?, interpolated = ?, restart = ?, "
@@ -424,14 +433,29 @@ def write_series(store, camera: str, pairing: str, rows, meta=None, updates=(),
             "mag_mm, sigma_mm, vel_mm_d, interpolated, restart, status, pairing) VALUES "
             "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
         # nodes inside a recorded collapse keep their flag through a rewrite
-        if has_table(conn, "collapses"):
+        if has_table(conn, "collapses") and since is not None:
             for t_after, nodes in [(r[0], _json.loads(r[1] or "[]")) for r in conn.execute(
                     "SELECT time_after_utc, nodes FROM collapses WHERE camera = ?", (camera,))]:
                 conn.executemany(
                     "UPDATE series SET status = 'collapse' WHERE camera = ? AND node_id = ? "
-                    "AND time_utc >= ?", [(camera, int(n), t_after) for n in nodes])
-        if meta is not None:
-            store.set_meta(*meta, conn=conn)
+                    "AND time_utc >= ?", [(camera, int(n), max(t_after, since))
+                                          for n in nodes])
+        for entry in [] if meta is None else [meta] if isinstance(meta[0], str) else meta:
+            store.set_meta(*entry, conn=conn)
+
+
+def series_rows_at(store, camera: str, times) -> list:
+    """The ``series`` rows of a camera at the UTC times given: tuples ``(time_utc, node_id,
+    de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d, epoch, status, interpolated,
+    restart)`` (what a windowed series needs of its frozen dates)."""
+    times = list(times)
+    if not times:
+        return []
+    marks = ", ".join("?" * len(times))
+    return [tuple(r) for r in store.query(
+        "SELECT time_utc, node_id, de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d, epoch, "
+        f"status, interpolated, restart FROM series WHERE camera = ? AND time_utc IN ({marks})",
+        (camera, *times))]
 
 
 def start_run(store, version: str, settings_hash: str, command: str, started_utc: str) -> int:

@@ -107,9 +107,16 @@ def test_a_new_day_costs_one_day(site_copy, capsys, monkeypatch):
                        " written whole")
 
 
-def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path):
+@pytest.mark.parametrize("window", [None, 4])
+def test_killed_runs_resume_to_the_same_store(site_copy, tmp_path, window):
     """SIGKILL at random moments, several times, then a run to the end: the store equals the
-    store of an uninterrupted run — same rows and values, no duplicate, nothing partial."""
+    store of an uninterrupted run — same rows and values, no duplicate, nothing partial; also
+    with a series window shorter than the week (``run.series_window`` = 4 of 7 dates, k = 3)."""
+    if window is not None:
+        toml = site_copy / "site.toml"
+        toml.write_text(toml.read_text() + f"\n[run]\nseries_window = {window}\n"
+                        if "[run]" not in toml.read_text() else toml.read_text().replace(
+                            "[run]\n", f"[run]\nseries_window = {window}\n", 1))
     ref = copy_site(site_copy, tmp_path / "reference")
     _run_cli(ref)
     want = canonical_store(ref / "diphorm.gpkg")
