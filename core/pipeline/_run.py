@@ -97,7 +97,11 @@ def _file_hash(path) -> str | None:
 VEGETATION_SIGMA_PX = 8.0
 #: Default way of replacing the vegetation pixels (``run.vegetation``: ``fill`` | ``lowpass``).
 VEGETATION = "fill"
-#: Default ``run.series_window``: the dates a series solves again each day (0 = all of them).
+#: Default ``run.series_window``: the dates a series solves again each day (0 = all of them;
+#: at least k + 1 of a network). 20: the windowed values equal the whole record's solve to
+#: 1e-4 mm on a 70-date synthetic record (0.24 mm at 10), and the bundled 18-date site is
+#: the whole solve; the day's series step costs the whole solve of about 26 dates, whatever
+#: the record (benchmarks/README.md, bench_series_window.py).
 SERIES_WINDOW = 20
 #: Default σ (px) of the shading removed from each photo before correlation
 #: (``run.shading_sigma_px``; 0 = off).
@@ -120,7 +124,7 @@ def run_settings(site) -> dict:
             "transient_ncc_drop": float(r.get("transient_ncc_drop", TRANSIENT_NCC_DROP)),
             "photo_cache": bool(r.get("photo_cache", True)),
             "keep_products": r.get("keep_products", "latest"),
-            "series_window": int(r.get("series_window", SERIES_WINDOW))}
+            "series_window": r.get("series_window")}
 
 
 def _dic_params(site, workers_per_unit):
@@ -579,8 +583,11 @@ def _drift(site, store, cam_id, photos, report) -> None:
 
 def _series_window(rs, pairing: str, k: int) -> int:
     """The dates a windowed series solves again each day (``run.series_window``; 0 = the whole
-    record). The ``reference`` pairing solves the whole record: a photo's value is its own
-    pair, and a pair may reach back to the epoch's first photo."""
+    record; unset: :data:`SERIES_WINDOW`, or k + 1 for a larger network). The ``reference``
+    pairing solves the whole record: a photo's value is its own pair, and a pair may reach
+    back to the epoch's first photo."""
+    if rs["series_window"] is None:
+        return 0 if pairing == "reference" else max(SERIES_WINDOW, k + 1)
     window = int(rs["series_window"])
     if window == 0 or pairing == "reference":
         return 0

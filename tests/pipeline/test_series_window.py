@@ -136,3 +136,20 @@ def test_a_window_a_network_cannot_judge_is_refused(week_site, tmp_path, capsys)
     assert "run.series_window = 2" in reasons and "k = 3" in reasons, out
     # refused before any pair is computed
     assert out["pairs"] == 0, out
+
+
+def test_the_window_of_each_pairing():
+    """Unset: 20 dates, or k + 1 for a larger network (a photo is frozen once its next k are
+    paired with it); the reference pairing solves the whole record; a window a network cannot
+    judge is named."""
+    from diphorm.core.errors import ConfigError
+    from diphorm.core.pipeline._run import SERIES_WINDOW, _series_window
+
+    assert _series_window({"series_window": None}, "network", 3) == SERIES_WINDOW == 20
+    assert _series_window({"series_window": None}, "network", 25) == 26
+    assert _series_window({"series_window": None}, "reference", 3) == 0
+    assert _series_window({"series_window": 7}, "reference", 3) == 0
+    assert _series_window({"series_window": 2}, "consecutive", 3) == 2
+    assert _series_window({"series_window": 0}, "network", 3) == 0
+    with pytest.raises(ConfigError, match=r"run.series_window = 3 must be 0 .* more than k = 3"):
+        _series_window({"series_window": 3}, "network", 3)
