@@ -41,8 +41,8 @@ def _with_window(src: Path, dst: Path, window: int) -> Path:
 
 def _days(site_dir: Path) -> list:
     from diphorm.core.site import load_site
-    from diphorm.core.store import open_site_store
     from diphorm.core.store import _monitoring as ms
+    from diphorm.core.store import open_site_store
 
     site = load_site(site_dir)
     with open_site_store(site) as store:
@@ -52,8 +52,7 @@ def _days(site_dir: Path) -> list:
 
 def _run_to(site_dir: Path, day: str) -> dict:
     """One in-process run up to ``day``: CPU s of the series step and of the run."""
-    from diphorm.core.pipeline import _run
-    from diphorm.core.pipeline import run_site
+    from diphorm.core.pipeline import _run, run_site
     from diphorm.core.pipeline._run import RunOptions
     from diphorm.core.site import load_site
 

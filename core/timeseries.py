@@ -562,7 +562,7 @@ def _solve(t_days, pairs, disp_mm, sigma_mm, valid, restart, weighting, transien
                          for a, b in [(0, cut), (cut, T)])
         keys.setdefault((valid_n.tobytes(), cut, segs), []).append(n)
     ij = np.array(pairs, dtype=np.int64).reshape(-1, 2)
-    for (vbytes, cut, segs), nodes in keys.items():
+    for (vbytes, _cut, segs), nodes in keys.items():
         valid_p = np.frombuffer(vbytes, dtype=bool)
         nodes = np.asarray(nodes)
         for lo, hi, known in segs:
