@@ -9,7 +9,10 @@ O(nodes × dates) Python objects each day (1.9 s at 18 MP and 4 dates, growing b
 what :func:`~diphorm.core.pipeline._run._write_series` kept after its commit) when that file is
 of the store's series (same key in the store's meta), as dense arrays over (date, node); else
 (a store without the cache, a PostGIS store on another machine, a run killed between the two
-writes) from the store. Both give the same frames, row for row (tested).
+writes) from the store. A windowed series (``run.series_window``) keeps its last dates only in
+the cache: the dates before them are read from the store, and for the period only the rows
+that decide it (a few per node, chosen in SQL). Both give the same frames, row for row
+(tested).
 """
 
 from __future__ import annotations
@@ -46,9 +49,15 @@ class SeriesSource:
             # the dates as the store's text → the same dtype as the store's frame has
             self._times = pd.to_datetime(pd.Series(self._arrays["times"].astype(str)),
                                          utc=True).array
-            times = pd.Series(self._times)
             self._utc = self._times.tz_convert("UTC").tz_localize(None).to_numpy()
             self._nodes = {}        # epoch → node table (theta, gsd) of the series' rows
+            # a windowed series keeps its last dates only: the earlier ones (the head) are
+            # read from the store where a product needs them
+            self._head_before = (str(self._arrays["times"][0])
+                                 if self._arrays["first"] > 0 else None)
+            head = _head_dates(store, camera, self._head_before)
+            times = pd.concat([pd.to_datetime(pd.Series(head, dtype=object), utc=True),
+                               pd.Series(self._times)], ignore_index=True)
         #: the series' dates (UTC, tz-aware), in order
         self.times = list(times)
 
@@ -82,14 +91,19 @@ class SeriesSource:
         nodes = np.arange(n_all) if node_ids is None else np.unique(
             np.asarray(node_ids, np.int64))
         nodes = nodes[(nodes >= 0) & (nodes < n_all)]
-        ti = np.arange(len(self.times))
+        ti = np.arange(len(self._times))      # the cached dates
         if t_from is not None:
             ti = ti[self._utc[ti] >= np.datetime64(_naive(t_from))]
         if t_to is not None:
             ti = ti[self._utc[ti] <= np.datetime64(_naive(t_to))]
         # node-major, date-minor: the store's ORDER BY node_id, time_utc
         tt, nn = np.meshgrid(ti, nodes, indexing="xy")
-        return self._cells(tt.ravel(), nn.ravel())
+        tail = self._cells(tt.ravel(), nn.ravel())
+        if self._head_before is None or (t_from is not None and
+                                         _text(t_from) >= self._head_before):
+            return tail
+        head = _store_frame(self.store, self.camera, node_ids, before=self._head_before)
+        return _joined(_between(head, t_from, t_to), tail)
 
     def period_rows(self, t_from, t_to):
         """The rows :func:`~diphorm.core.analysis.period_displacement` reads for the period
@@ -123,7 +137,15 @@ class SeriesSource:
             _mark_first(pick, on)
             _mark_last(pick, on & usable & before)
         ti, ni = np.nonzero(pick.T)[::-1]                    # node-major order
-        return self._cells(ti, ni)
+        tail = self._cells(ti, ni)
+        if self._head_before is None:
+            return tail
+        # the same rows among the head's dates (by SQL; a superset of those that decide:
+        # period_displacement picks from it what it would pick from the whole record)
+        head = _store_frame(self.store, self.camera,
+                            keys=_head_keys(self.camera, self._head_before, _text(t_from),
+                                            _text(t_to)))
+        return _joined(head, tail)
 
     # ------------------------------------------------------------------ the frame of cells
     def _cells(self, ti, ni):
@@ -194,15 +216,72 @@ def _between(df, t_from, t_to):
     return df
 
 
-def _store_frame(store, camera, node_ids=None):
-    """A camera's series (of ``node_ids`` only, when given) read from the store as a frame."""
+def _store_frame(store, camera, node_ids=None, before=None, keys=None):
+    """A camera's series (of ``node_ids`` only, before the time text ``before``, of the
+    ``keys`` subquery's rows, when given) read from the store as a frame."""
     import pandas as pd
 
     from ..store import _monitoring as ms
 
-    series = pd.DataFrame(ms.series_table(store, camera, node_ids=node_ids))
+    series = pd.DataFrame(ms.series_table(store, camera, node_ids=node_ids, before=before,
+                                          keys=keys))
     series["time_utc"] = pd.to_datetime(series["time_utc"], utc=True)
     return series
+
+
+def _joined(head, tail):
+    """Rows of the head's dates and of the tail's (later) as one frame by node and time."""
+    import pandas as pd
+
+    if len(head) == 0 or len(tail) == 0:
+        return (tail if len(head) == 0 else head).reset_index(drop=True)
+    both = pd.concat([head, tail], ignore_index=True)
+    return both.sort_values(["node_id", "time_utc"], kind="stable").reset_index(drop=True)
+
+
+def _text(t) -> str:
+    """A UTC time as the store's text (what its ``time_utc`` compares with)."""
+    import pandas as pd
+
+    return pd.Timestamp(t).tz_convert("UTC").strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _head_keys(camera: str, before: str, t_from: str, t_to: str):
+    """``(sql, params)``: the ``(node_id, t)`` of the rows before ``before`` that
+    :meth:`SeriesSource.period_rows` takes (the same rules, in SQL)."""
+    from ..analysis._series import USABLE_STATUSES
+
+    usable = ("status IN (" + ", ".join(f"'{s}'" for s in USABLE_STATUSES) + ") AND de_mm IS "
+              "NOT NULL AND dn_mm IS NOT NULL AND dz_mm IS NOT NULL")
+    base = "FROM series WHERE camera = ? AND time_utc < ?"
+    parts = [
+        (f"SELECT node_id, MIN(time_utc) AS t {base} GROUP BY node_id, epoch", ()),
+        (f"SELECT node_id, MAX(time_utc) AS t {base} AND time_utc <= ? AND {usable} "
+         "GROUP BY node_id, epoch", (t_from,)),
+        (f"SELECT node_id, MAX(time_utc) AS t {base} AND time_utc > ? AND time_utc <= ? AND "
+         f"{usable} GROUP BY node_id", (t_from, t_to)),
+        (f"SELECT node_id, MAX(time_utc) AS t {base} AND time_utc > ? AND time_utc <= ? "
+         "GROUP BY node_id", (t_from, t_to)),
+        (f"SELECT node_id, MAX(time_utc) AS t {base} GROUP BY node_id", ()),
+    ]
+    params = []
+    for _, extra in parts:
+        params += [camera, before, *extra]
+    return " UNION ".join(sql for sql, _ in parts), params
+
+
+def _head_dates(store, camera: str, before: str | None) -> list:
+    """The store's dates of a camera before ``before`` (none when None), as text in order."""
+    if before is None:
+        return []
+    if store.has_table("series_dates"):     # one index seek per date (series_time)
+        rows = store.query("SELECT d.time_utc FROM series_dates d WHERE d.time_utc < ? AND "
+                           "EXISTS (SELECT 1 FROM series s WHERE s.time_utc = d.time_utc AND "
+                           "s.camera = ?) ORDER BY d.time_utc", (before, camera))
+    else:
+        rows = store.query("SELECT DISTINCT time_utc FROM series WHERE camera = ? AND "
+                           "time_utc < ? ORDER BY time_utc", (camera, before))
+    return [r[0] for r in rows]
 
 
 def _cache_arrays(site, store, camera):
@@ -222,8 +301,10 @@ def _cache_arrays(site, store, camera):
     c = _cached_series(path, key, n_flags[1] if len(n_flags) == 3 else -1, pairing)
     if c is None:
         return None
-    # the series rows the store holds for this camera: every node on every date
-    n_rows = store.query("SELECT count(*) FROM series WHERE camera = ?", (camera,))[0][0]
+    # the series rows the store holds for this camera from the cache's first date on:
+    # every node on every date
+    n_rows = store.query("SELECT count(*) FROM series WHERE camera = ? AND time_utc >= ?",
+                         (camera, str(c["times"][0]) if len(c["times"]) else ""))[0][0]
     if int(n_rows) != c["flags"].shape[0] * c["flags"].shape[1]:
         log.info("series cache of %s does not match the store (%d rows): read from the store",
                  camera, int(n_rows))

@@ -536,24 +536,32 @@ def stored_selection(store):
     return sel, gaps
 
 
-def series_table(store, camera: str, node_ids=None) -> dict:
+def series_table(store, camera: str, node_ids=None, before: str | None = None,
+                 keys=None) -> dict:
     """A camera's series as columns (the node-series model of :mod:`diphorm.core.analysis`):
     ``node_id, camera, time_utc (ISO text), de_mm, dn_mm, dz_mm, mag_mm, sigma_mm, vel_mm_d,
     status, interpolated, epoch, restart`` (True on the date a node restarted with a new
     surface epoch); plus ``theta_deg, gsd_m`` of the node on its epoch. ``node_ids``: only
-    these nodes (default: all)."""
-    where = ""
+    these nodes (default: all); ``before``: only the rows before that UTC time (text);
+    ``keys = (sql, params)``: only the rows of a subquery's ``(node_id, t)`` pairs."""
+    where, params, join = "", [camera], ""
     if node_ids is not None:
         # integers written into the statement: no limit on the number of parameters
         where = " AND s.node_id IN (" + ", ".join(
             str(int(n)) for n in _np.asarray(node_ids).ravel()) + ")"
+    if before is not None:
+        where += " AND s.time_utc < ?"
+        params.append(before)
+    if keys is not None:
+        join = f" JOIN ({keys[0]}) k ON k.node_id = s.node_id AND k.t = s.time_utc"
+        params = list(keys[1]) + params
     rows = store.query(
         "SELECT s.node_id, s.camera, s.time_utc, s.de_mm, s.dn_mm, s.dz_mm, s.mag_mm, "
         "s.sigma_mm, s.vel_mm_d, s.status, s.interpolated, s.epoch, n.theta_deg, n.gsd_m, "
         "s.restart "
-        "FROM series s LEFT JOIN nodes n ON n.camera = s.camera AND n.epoch = s.epoch AND "
-        "n.node_id = s.node_id WHERE s.camera = ?" + where + " ORDER BY s.node_id, s.time_utc",
-        (camera,))
+        "FROM series s" + join + " LEFT JOIN nodes n ON n.camera = s.camera AND "
+        "n.epoch = s.epoch AND n.node_id = s.node_id WHERE s.camera = ?" + where +
+        " ORDER BY s.node_id, s.time_utc", tuple(params))
     names = ("node_id", "camera", "time_utc", "de_mm", "dn_mm", "dz_mm", "mag_mm", "sigma_mm",
              "vel_mm_d", "status", "interpolated", "epoch", "theta_deg", "gsd_m", "restart")
     cols = {k: [r[i] for r in rows] for i, k in enumerate(names)}

@@ -349,11 +349,14 @@ def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
             assert a.read_text() == b.read_text(), name
 
 
-def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site_copy):
+@pytest.mark.parametrize("window", [0, 3])
+def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site_copy, window):
     """The products read the run's series cache instead of the store's rows: the same frames
     row for row (collapse restarts included), the same period displacement from the few rows
     it needs as from the whole record, for periods on and between the dates; a cache that is
-    not of the store's series (rows deleted behind its back, another key) is not used."""
+    not of the store's series (rows deleted behind its back, another key) is not used. With
+    a window of 3 dates (k = 2) the cache holds the last dates only, and the earlier ones
+    come from the store."""
     import pandas as pd
 
     from diphorm.core.analysis import period_displacement
@@ -361,12 +364,17 @@ def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site
     from diphorm.core.site import load_site
     from diphorm.core.store import open_site_store
 
-    _run_cli(site_copy)
+    toml = site_copy / "site.toml"
+    text = toml.read_text()
+    toml.write_text(text.replace("[run]\n", f"[run]\nseries_window = {window}\n", 1)
+                    if "[run]\n" in text else text + f"\n[run]\nseries_window = {window}\n")
+    _run_cli(site_copy, "--k", "2")
     site = load_site(site_copy)
     cache = site_copy / "cache" / "series" / "cam1.npz"
     with open_site_store(site) as store:
         src = SeriesSource(site, store, "cam1")
         assert src.from_cache
+        assert (src._head_before is not None) == (window > 0)
         cache.rename(cache.with_name("aside.npz"))
         ref = SeriesSource(site, store, "cam1")
         cache.with_name("aside.npz").rename(cache)
@@ -379,14 +387,38 @@ def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site
         t = src.times
         ids = np.unique(whole["node_id"])[::7]
         half = pd.Timedelta(hours=12)
-        for a, b in ((t[0], t[-1]), (t[1], t[3]), (t[2] - half, t[-2] + half),
-                     (t[-3], t[-1]), (t[0] - half, t[1])):
-            pd.testing.assert_frame_equal(src.frame(ids, a, b), ref.frame(ids, a, b),
-                                          check_exact=True)
-            few = src.period_rows(a, b)
-            assert len(few) < len(whole)
-            pd.testing.assert_frame_equal(period_displacement(few, a, b),
-                                          period_displacement(whole, a, b), check_exact=True)
+
+        def same_as_the_store(got):
+            pd.testing.assert_frame_equal(got.frame(), whole, check_exact=True)
+            for a, b in ((t[0], t[-1]), (t[1], t[3]), (t[2] - half, t[-2] + half),
+                         (t[-3], t[-1]), (t[0] - half, t[1]), (t[4], t[5]), (t[0], t[4]),
+                         (t[1], t[5])):
+                pd.testing.assert_frame_equal(got.frame(ids, a, b), ref.frame(ids, a, b),
+                                              check_exact=True)
+                few = got.period_rows(a, b)
+                assert len(few) < len(whole)
+                pd.testing.assert_frame_equal(period_displacement(few, a, b),
+                                              period_displacement(whole, a, b),
+                                              check_exact=True)
+
+        same_as_the_store(src)
+        if window == 0:
+            # the cache of a windowed series holds the last dates only (from record index
+            # `first` on): every split of this record, the collapse's date in the head too
+            from diphorm.core.pipeline._run import _cache_series, _cached_series
+
+            full = cache.read_bytes()
+            c = _cached_series(cache, store.meta("series:cam1"), len(whole) // len(t),
+                               str(np.load(cache)["pairing"]))
+            for first in range(1, len(t)):
+                _cache_series(cache, store.meta("series:cam1"), str(c["pairing"]),
+                              c["times"][first:].tolist(), c["vals"][first:],
+                              c["flags"][first:], c["status_vocab"].tolist(),
+                              c["epoch_vocab"].tolist(), first=first)
+                split = SeriesSource(site, store, "cam1")
+                assert split.from_cache and split._head_before == str(c["times"][first])
+                same_as_the_store(split)
+            cache.write_bytes(full)
         # a collapse recorded after the series: the store flags its nodes, the cache must too
         from diphorm.core.store import _monitoring as ms
 
