@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import datetime as dt
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -248,6 +249,10 @@ def register_export(subparsers, common) -> None:
     x.add_argument("--what", default=",".join(EXPORTS),
                    help=f"comma-separated products (default all: {','.join(EXPORTS)})")
     x.add_argument("--out", metavar="DIR", help="folder (default SITE/products)")
+    x.add_argument("--workers", type=int, metavar="N",
+                   help="processes: 2 (default, or 1 with one core) has a second process draw "
+                        "the figures and write the layers while this one reads the store; 1 "
+                        "does everything in this process (the files are the same)")
     x.set_defaults(run=export_command)
 
 
@@ -259,10 +264,14 @@ def export_command(args):
 
     site = load_site_arg(args, check_files=False)
     what = [w.strip() for w in args.what.split(",") if w.strip()]
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers must be ≥ 1, got {args.workers}")
+    processes = args.workers or min(2, os.cpu_count() or 1)
     with open_site_store(site, create=False) as store:
         res = export_site(site, store, out_dir=args.out, what=what, date_from=args.date_from,
                           date_to=args.date_to, camera=args.camera,
-                          progress=Progress("export", quiet=args.quiet or args.json))
+                          progress=Progress("export", quiet=args.quiet or args.json),
+                          processes=processes)
     lines = []
     for cam, files in res.items():
         lines.append(f"{cam}:")

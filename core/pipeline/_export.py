@@ -84,15 +84,16 @@ def _with_node_positions(period, nodes):
 
 
 def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to=None,
-                camera: str | None = None, progress=None) -> dict:
+                camera: str | None = None, progress=None, processes: int = 1) -> dict:
     """Write the products of the record; returns ``{camera: {product: path or paths}}``.
 
     ``date_from`` / ``date_to``: local days (``datetime.date``) bounding the period; default the
-    whole record.
+    whole record. ``processes``: 2 has a helper process draw the figures and write the layers
+    and rasters that need no store while this one reads it (:mod:`._parts`); 1 (QGIS) does
+    everything here. The files are the same.
     """
-    import pandas as pd
-
     from ..store import _monitoring as ms
+    from ._parts import PartRunner
 
     unknown = sorted(set(what) - set(EXPORTS))
     if unknown:
@@ -103,7 +104,6 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         raise InputError(f"the store of {site.root} has no series yet: run `diphorm run` "
                          "first")
     out_root = Path(out_dir) if out_dir else Path(site.root) / "products"
-    results = {}
     steps = max(1, len(cams) * len(what))
     done = 0
 
@@ -113,6 +113,17 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         if progress is not None:
             progress(100.0 * done / steps)
 
+    with PartRunner(processes) as runner:
+        return _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
+                               runner)
+
+
+def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
+                    runner) -> dict:
+    """The products of each camera of ``cams``, their parts through ``runner``."""
+    import pandas as pd
+
+    results = {}
     for cam in cams:
         started = time.perf_counter()
         series, nodes = _frames(store, cam)
@@ -138,41 +149,43 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         gsd = float(np.nanmedian(nodes["gsd_m"])) if len(nodes) else 1.0
         spacing_px = float(site.dic.get("spacing", 40))
         spacing_m = spacing_px * gsd
+        # the ROI polygons (and their id field), read once for the ROI products and the map
+        rois = read_rois(site) if site.rois else None
         seconds = {"read": time.perf_counter() - started}
+        waited = 0.0    # finishing the parts: waiting for the helper, running those taken back
         for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
             t_item = time.perf_counter()
             if item == "raster":
-                res.update(_rasters(site, cam_entry, period_xy, odir, tag, t_to, spacing_px,
-                                    spacing_m))
+                res.update(_rasters(runner, site, cam_entry, period_xy, odir, tag, t_to,
+                                    spacing_px, spacing_m, rois))
             elif item == "arrows":
-                from ..products import write_arrows
-
-                mag = period["mag_mm"].to_numpy(float)
-                big = float(np.nanpercentile(mag, 95)) if np.isfinite(mag).any() else 0.0
-                # the 95th-percentile arrow about two grid spacings long on the map
-                exag = round(2.0 * spacing_m / (big / 1000.0), 0) if big > 0 else 1.0
-                res["arrows"] = str(write_arrows(odir / f"arrows_{tag}.gpkg", period, nodes,
-                                                 site.crs, exaggeration=exag))
-                res["arrow_exaggeration"] = exag
+                runner.submit("arrows", _arrows, period, nodes, site.crs, spacing_m, odir, tag)
             elif item == "series":
                 from ..products import write_node_series
 
                 res["series"] = str(write_node_series(odir / f"node_series_{tag}.gpkg", sub,
                                                       nodes, site.crs))
             elif item == "rois" and site.rois:
-                res.update(_rois(site, sub, nodes, period, odir, tag))
+                _rois(runner, site, sub, nodes, period, odir, tag, rois)
             elif item == "compare" and site.targets:
                 if "map_raster" not in res:       # the IDW goes on the map raster's grid
-                    res.update(_map_raster(site, cam_entry, period_xy, odir, tag, t_to,
-                                           spacing_m))
-                res.update(_compare(site, sub, nodes, odir, tag, spacing_m,
+                    res.update(_map_raster(runner, site, cam_entry, period_xy, odir, tag,
+                                           t_to, spacing_m, rois))
+                res.update(_compare(runner, site, sub, nodes, odir, tag, spacing_m,
                                     res.get("map_raster"), t_from, t_to))
             elif item == "report":
-                res.update(_report(site, store, cam, res, odir, tag, t_from, t_to))
+                t_wait = time.perf_counter()
+                res.update(runner.finish())         # the figures and tables it shows
+                waited += time.perf_counter() - t_wait
+                t_item += time.perf_counter() - t_wait
+                _report(runner, site, store, cam, res, odir, tag, t_from, t_to)
             seconds[item] = time.perf_counter() - t_item
             tick()
-        log.info("products of %s in %.1f s: %s", cam, time.perf_counter() - started,
-                 ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
+        t_wait = time.perf_counter()
+        res.update(runner.finish())     # every part: only then are the products written
+        seconds["finish"] = waited + time.perf_counter() - t_wait
+        log.info("products of %s in %.1f s: %s; parts: %s", cam, time.perf_counter() - started,
+                 ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()), runner.timings())
         results[cam] = res
     return results
 
@@ -187,9 +200,9 @@ def _bound(day, end: bool, tz):
     return pd.Timestamp(t).tz_convert("UTC")
 
 
-def _map_raster(site, cam, period, odir, tag, t_to, spacing_m) -> dict:
+def _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois=None) -> dict:
     """The period's map-view GeoTIFF on the DEM of the surface valid at its end (none when
-    that surface has no DEM), with its QML style."""
+    that surface has no DEM), with its QML style; its figure is a part for ``runner``."""
     from ..products import grid_from_raster, write_map_raster
     from ..products._maps import write_map_style
 
@@ -205,35 +218,48 @@ def _map_raster(site, cam, period, odir, tag, t_to, spacing_m) -> dict:
     mag = period["mag_mm"].to_numpy(float)
     top = float(np.nanpercentile(mag, 98)) if np.isfinite(mag).any() else 0.0
     write_map_style(path, top)          # magnitude in a colour ramp, 0 … p98 of the nodes
-    return {"map_raster": str(path), "map_png": str(_map_figure(site, path, period, odir, tag))}
+    keep = [c for c in ("x", "y", "de_mm", "dn_mm") if c in period.columns]
+    runner.submit("map figure", _map_figure, path, period[keep], odir, tag, rois, figure=True)
+    return {"map_raster": str(path)}
 
 
-def _map_figure(site, map_path, period, odir, tag):
-    """The map raster's magnitude with the nodes' arrows and the ROI outlines, as a PNG."""
+def _map_figure(map_path, period, odir, tag, rois=None) -> dict:
+    """The map raster's magnitude with the nodes' arrows and the ROI outlines (``rois``: the
+    layer and its id field, :func:`read_rois`), as a PNG."""
     from ..io.rasters import read_raster
     from ..products import NODATA, grid_from_raster, plot_map
 
+    rois, id_field = rois or (None, "id")
     bands, meta = read_raster(map_path)
     mag = bands[4].astype(np.float64)
     mag[mag == (NODATA if meta.get("nodata") is None else meta["nodata"])] = np.nan
-    rois, idf = read_rois(site) if site.rois else (None, "id")
-    return plot_map(odir / f"map_{tag}.png", mag, grid_from_raster(map_path), period,
-                    rois=rois, id_field=idf)
+    return {"map_png": str(plot_map(odir / f"map_{tag}.png", mag, grid_from_raster(map_path),
+                                    period, rois=rois, id_field=id_field))}
 
 
-def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
+def _rasters(runner, site, cam, period, odir, tag, t_to, spacing_px, spacing_m, rois=None):
+    """The map-view raster (here) and the image-view raster and contours (a part)."""
     from ..camera import Camera
+    from ..products import MAP_BANDS
+
+    out = _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois)
+    camera = Camera.load(cam.file)
+    keep = ["col", "row"] + [c for c, _ in MAP_BANDS]
+    runner.submit("image view", _image_view, period[[c for c in keep if c in period.columns]],
+                  (camera.height, camera.width), spacing_px, odir, tag, cam.id)
+    return out
+
+
+def _image_view(period, shape, spacing_px, odir, tag, cam_id) -> dict:
+    """The image-view raster and its contours over the photo (Fig. 12)."""
     from ..products import image_view_bands, write_image_contours, write_image_view_raster
 
-    out = _map_raster(site, cam, period, odir, tag, t_to, spacing_m)
-    camera = Camera.load(cam.file)
-    shape = (camera.height, camera.width)
     # one interpolation for the raster and the contours (the same 4 px grid)
     bands = image_view_bands(period, shape, 1.5 * spacing_px, step=4)
     path, _ = write_image_view_raster(odir / f"image_view_{tag}.tif", period, shape,
                                       max_distance_px=1.5 * spacing_px, step=4,
-                                      tags={"period": tag, "camera": cam.id}, bands=bands)
-    out["image_raster"] = str(path)
+                                      tags={"period": tag, "camera": cam_id}, bands=bands)
+    out = {"image_raster": str(path)}
     mag = period["mag_mm"].to_numpy(float)
     if np.isfinite(mag).sum() > 3:
         top = float(np.nanpercentile(mag, 95))
@@ -246,6 +272,19 @@ def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
     return out
 
 
+def _arrows(period, nodes, crs, spacing_m, odir, tag) -> dict:
+    """The arrow layer of the period, its arrows exaggerated to be seen on the map."""
+    from ..products import write_arrows
+
+    mag = period["mag_mm"].to_numpy(float)
+    big = float(np.nanpercentile(mag, 95)) if np.isfinite(mag).any() else 0.0
+    # the 95th-percentile arrow about two grid spacings long on the map
+    exag = round(2.0 * spacing_m / (big / 1000.0), 0) if big > 0 else 1.0
+    return {"arrows": str(write_arrows(odir / f"arrows_{tag}.gpkg", period, nodes, crs,
+                                       exaggeration=exag)),
+            "arrow_exaggeration": exag}
+
+
 def read_rois(site):
     """The site's ROI polygons (``[rois]``) and their id field (default ``id``)."""
     import geopandas as gpd
@@ -256,7 +295,9 @@ def read_rois(site):
     return rois, site.rois.get("id_field", "id")
 
 
-def _rois(site, series, nodes, period, odir, tag):
+def _rois(runner, site, series, nodes, period, odir, tag, rois) -> None:
+    """The ROIs' statistics, curves, phases and monthly distributions (here: they need the
+    series), written with their figures by a part."""
     from ..analysis import (
         fit_piecewise_linear,
         monthly_distributions,
@@ -264,9 +305,7 @@ def _rois(site, series, nodes, period, odir, tag):
         roi_curves,
         roi_statistics,
     )
-    from ..products import write_roi_products
-
-    rois, idf = read_rois(site)
+    rois, idf = rois
     membership = nodes_in_rois(nodes, rois, id_field=idf)
     stats = roi_statistics(period, membership, nodes)
     curves, fits = {}, {}
@@ -284,8 +323,15 @@ def _rois(site, series, nodes, period, odir, tag):
         if ok.sum() >= 6:
             fits[rid] = fit_piecewise_linear(days[ok], y[ok])
     dist = monthly_distributions(series, membership, tz=site.timezone)
-    files = write_roi_products(odir, stats, rois, site.crs, id_field=idf, curves=curves,
-                               fits=fits, t0=t0, distributions=dist, prefix="roi")
+    runner.submit("roi products", _roi_products, odir, stats, rois, site.crs, idf, curves,
+                  fits, t0, dist, figure=True)
+
+
+def _roi_products(odir, stats, rois, crs, id_field, curves, fits, t0, distributions) -> dict:
+    from ..products import write_roi_products
+
+    files = write_roi_products(odir, stats, rois, crs, id_field=id_field, curves=curves,
+                               fits=fits, t0=t0, distributions=distributions, prefix="roi")
     return {f"roi_{k}": str(v) for k, v in files.items()}
 
 
@@ -307,16 +353,15 @@ def _dense_series(series) -> dict:
     return grid
 
 
-def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
+def _compare(runner, site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
              t_to=None):
-    """The comparison with the RTS targets (JSON, CSV, Fig. 14-style PNG) and, on the map
-    raster's grid, the IDW of the targets' displacements over the period and DIPHORM − IDW
-    with its statistics (paper Fig. 9)."""
+    """The comparison with the RTS targets (JSON, CSV; the Fig. 14-style PNG a part) and, on
+    the map raster's grid, the IDW of the targets' displacements over the period and
+    DIPHORM − IDW with its statistics (paper Fig. 9)."""
     import json
 
     from ..analysis import compare_with_targets
     from ..io.rts import read_rts_series, read_rts_targets
-    from ..products import plot_rts_comparison
 
     tg = site.targets
     if not tg.get("series"):
@@ -333,13 +378,34 @@ def _compare(site, series, nodes, odir, tag, spacing_m, map_path=None, t_from=No
         summary["idw"] = {"power": 2.0, "radius_m": None, "period": [str(t_from), str(t_to)],
                           "raster": str(idw["idw_tif"]), "difference": str(idw["diff_tif"]),
                           "difference_statistics": idw["statistics"]}
-    Path(out["compare_json"]).write_text(json.dumps(summary, indent=2, default=str))
+    _replace(out["compare_json"], lambda tmp: tmp.write_text(json.dumps(summary, indent=2,
+                                                                         default=str)))
     csv = odir / f"rts_comparison_{tag}.csv"
-    cmp.pairs.to_csv(csv, index=False)
+    _replace(csv, lambda tmp: cmp.pairs.to_csv(tmp, index=False))
     out["compare_csv"] = str(csv)
-    out["compare_png"] = str(plot_rts_comparison(odir / f"rts_comparison_{tag}.png", cmp.pairs,
-                                                 cmp.metrics))
+    runner.submit("rts figure", _rts_figure, odir / f"rts_comparison_{tag}.png", cmp.pairs,
+                  cmp.metrics, figure=True)
     return out
+
+
+def _rts_figure(path, pairs, metrics) -> dict:
+    from ..products import plot_rts_comparison
+
+    return {"compare_png": str(plot_rts_comparison(path, pairs, metrics))}
+
+
+def _replace(path, write) -> None:
+    """``write(tmp)`` to a temporary name beside ``path``, renamed to ``path`` once complete."""
+    import os
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def _idw(site, map_path, rts, targets, t_from, t_to, odir, tag) -> dict:
@@ -392,8 +458,10 @@ def _alert_summary(alerts) -> str:
     return text
 
 
-def _report(site, store, cam, res, odir, tag, t_from, t_to):
-    from ..products import ReportContent, write_report
+def _report(runner, site, store, cam, res, odir, tag, t_from, t_to) -> None:
+    """The report's content (here: the store's gaps and alerts, the tables the other products
+    wrote); a part draws it (HTML + PDF)."""
+    from ..products import ReportContent
 
     figures = [(cap, res[k]) for k, cap in (
         ("map_png", "Displacement magnitude of the period (map view) with the horizontal "
@@ -444,5 +512,10 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
                 "by weighted least squares over the network of pairs."),
         uncertainties=("Each node's 1σ (sigma_mm) propagates the correlation's σ through the "
                        "local ground sampling distance; interpolated days are flagged."))
-    files = write_report(odir, content, name=f"report_{tag}")
-    return {f"report_{k}": str(v) for k, v in files.items()}
+    runner.submit("report", _write_report, odir, content, f"report_{tag}", figure=True)
+
+
+def _write_report(odir, content, name) -> dict:
+    from ..products import write_report
+
+    return {f"report_{k}": str(v) for k, v in write_report(odir, content, name=name).items()}

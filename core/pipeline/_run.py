@@ -985,7 +985,8 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
                     report.failed.append({"camera": cid, "reason": msg})
                     log.error("camera %s failed: %s", cid, msg)
             if with_products:
-                _products(site, store, cams, report, say, stage(90, 100))
+                _products(site, store, cams, report, say, stage(90, 100),
+                          processes=2 if _n_workers(site, options) > 1 else 1)
             outcome = "ok"
         except CancelledError:
             outcome = "interrupted"
@@ -1004,10 +1005,12 @@ def run_site(site, options: RunOptions | None = None, progress=None, is_cancelle
     return report
 
 
-def _products(site, store, cams, report, say, progress=None) -> None:
-    """The whole record's products of every camera whose series changed (``diphorm export``).
+def _products(site, store, cams, report, say, progress=None, processes: int = 1) -> None:
+    """The whole record's products of every camera whose series changed (``diphorm export``;
+    ``processes``: 2 with the run's second core, :mod:`._parts`).
 
-    A product that cannot be written is a warning: the record in the store is complete. With
+    A product that cannot be written is a warning naming it: the record in the store is
+    complete, and the products are marked written only once all of them are. With
     ``run.keep_products = "latest"`` (default) the folder the previous run wrote for the whole
     record (``products/CAM/FIRST_LAST``, one more day each day: 50–60 MB at 18 MP) is removed
     once the new one is complete; folders written by ``diphorm export`` are never touched.
@@ -1023,7 +1026,7 @@ def _products(site, store, cams, report, say, progress=None) -> None:
         part = None if progress is None else (
             lambda pct, n=n: progress((n + pct / 100.0) * 100.0 / len(cams)))
         try:
-            files = export_site(site, store, camera=cid, progress=part)
+            files = export_site(site, store, camera=cid, progress=part, processes=processes)
             report.cameras.setdefault(cid, {})["products"] = files.get(cid, {})
             new = files.get(cid, {}).get("folder")
             if new:
@@ -1034,7 +1037,9 @@ def _products(site, store, cams, report, say, progress=None) -> None:
                 store.set_meta(f"products_folder:{cid}", Path(new).name)
             store.set_meta(f"products:{cid}", key)
         except (DiphormError, ValueError, OSError) as exc:
-            msg = str(exc).splitlines()[0]
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            if getattr(exc, "product", None):         # the part of the products that failed
+                msg = f"{exc.product}: {msg}"
             report.warnings.append({"camera": cid, "warning": f"products not written: {msg}"})
             log.error("products of %s failed: %s", cid, msg)
 
