@@ -5,10 +5,10 @@ figure, the report). The parts that need only plain inputs — frames, arrays, p
 write their own files go to a :class:`PartRunner`. With ``processes=2`` it runs them in one
 helper process, spawned when the runner opens so that its imports (matplotlib, GDAL, pandas:
 2–3 s) overlap the reading of the series here, while this process goes on with the parts that
-read the store or hold the whole series. When this process has nothing else to do it takes
-back the parts the helper has not started (the two end together), except those that draw with
-matplotlib when this process has not imported it (the helper has: a second import costs more
-than the figure). With ``processes=1`` (QGIS: its executable cannot start a Python process) a
+read the store or hold the whole series. The helper takes the parts that draw with matplotlib
+first; when this process has nothing else to do it takes back the parts the helper has not
+started (the two end together), except those that draw when this process has not imported
+matplotlib (the helper has: a second import costs more than the figure). With ``processes=1`` (QGIS: its executable cannot start a Python process) a
 part runs at once, here, as a plain call.
 
 Spawned, not forked: this process holds an open SQLite connection, GDAL's caches and the
@@ -93,7 +93,7 @@ class PartRunner:
     ----------
     processes : int
         1: every part runs here when it is submitted. 2 (or more: one helper all the same):
-        the submitted parts go to the helper, in their order.
+        the submitted parts go to the helper: those that draw first, the others in their order.
     """
 
     def __init__(self, processes: int = 1):
@@ -156,15 +156,18 @@ class PartRunner:
         return part
 
     def _dispatch(self) -> None:
-        """The helper's feeder (a thread here): one part at a time, so that the parts not yet
-        started stay in this process's queue, where :meth:`finish` can take them back."""
+        """The helper's feeder (a thread here): one part at a time, the figures first, so that
+        the parts not yet started stay in this process's queue, where :meth:`finish` can take
+        them back."""
         while True:
             with self._cond:
                 while not self._queue and not self._closing:
                     self._cond.wait()
                 if not self._queue:
                     return
-                part = self._queue.popleft()
+                # the figures first: no one else draws them as cheaply
+                part = next((p for p in self._queue if p.figure), self._queue[0])
+                self._queue.remove(part)
                 part.where = "helper"
             try:
                 part.result, part.seconds = self._pool.submit(

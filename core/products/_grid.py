@@ -154,11 +154,16 @@ def interpolate_to_grid(x, y, values, grid: Grid, max_distance: float,
         p = np.column_stack([x[good] - ox, y[good] - oy])
         v = vals[np.ix_(layers, np.flatnonzero(good))].T
         tree = cKDTree(p)
-        dist, near = tree.query(q)
+        # cells farther than max_distance get no value: their search stops there (the
+        # nearest point is the same below it; the bound a hair above keeps "≤ max_distance")
+        dist, near = tree.query(q, distance_upper_bound=max_distance * (1 + 1e-9))
+        near_enough = np.flatnonzero(dist <= max_distance)
         res = np.full((q.shape[0], len(layers)), np.nan)
-        if good.sum() >= 3:
+        if good.sum() >= 3 and near_enough.size:
             try:
-                res = LinearNDInterpolator(p, v)(q).reshape(q.shape[0], len(layers))
+                # only where a cell keeps its value (a grid over the photo: ~half of it)
+                res[near_enough] = LinearNDInterpolator(p, v)(q[near_enough]).reshape(
+                    near_enough.size, len(layers))
             except Exception:  # collinear points (scipy's QhullError): no triangles
                 pass
         # cells that contain a point (centre within half a cell diagonal) and lie outside
