@@ -302,7 +302,9 @@ def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
     run = Path(json.loads(capsys.readouterr().out.strip().splitlines()[-1])
                ["cameras"]["cam1"]["products"]["folder"])
     out = site_copy / "exported"
-    assert main(["export", str(site_copy), "--out", str(out), "--json", "--quiet"]) == 0
+    # the run made every product in its own process, the export with a helper process
+    assert main(["export", str(site_copy), "--out", str(out), "--json", "--quiet",
+                 "--workers", "2"]) == 0
     ex = Path(json.loads(capsys.readouterr().out.strip().splitlines()[-1])
               ["products"]["cam1"]["folder"])
     assert ex.name == run.name
@@ -330,6 +332,45 @@ def test_a_daily_runs_products_equal_an_export_of_the_record(site_copy, capsys):
                 assert np.array_equal(ra.read(), rb.read()), name
         elif name.endswith((".csv", ".qml")):
             assert a.read_text() == b.read_text(), name
+        elif name.endswith(".png"):         # drawn by the same matplotlib, pixel for pixel
+            assert a.read_bytes() == b.read_bytes(), name
+    assert not [p.name for p in ex.iterdir() if p.name.startswith(".")]
+
+
+def _meta(site_dir, key):
+    from diphorm.core.store import Store
+
+    with Store.open(site_dir / "diphorm.gpkg", create=False) as store:
+        return store.meta(key)
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_a_figure_that_cannot_be_written_is_a_warning_and_the_products_are_not_done(
+        site_copy, capsys, workers):
+    """A part of the products fails (here the RTS figure: a folder holds its name), in this
+    process or in the helper process: the run ends ok with a warning naming the part, the
+    products are not marked written (the next run makes them again) and no temporary file
+    is left; once the obstacle is gone the next run writes them."""
+    _run_cli(site_copy, "--pairing", "consecutive", "--to", "2023-10-12")
+    capsys.readouterr()
+    folder = site_copy / "products" / "cam1" / "20231010_20231013"
+    (folder / "rts_comparison_20231010_20231013.png").mkdir(parents=True)
+    assert main(["run", str(site_copy), "--json", "--quiet", "--workers", workers,
+                 "--pairing", "consecutive", "--to", "2023-10-13"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    warned = [w["warning"] for w in s["warnings"] if "products not written" in w["warning"]]
+    assert len(warned) == 1 and warned[0].startswith("products not written: rts figure: ")
+    assert _meta(site_copy, "products:cam1") != _meta(site_copy, "series:cam1")
+    assert not [p.name for p in folder.iterdir() if p.name.startswith(".")]
+    # the other parts were finished (the report is the last: it waits for the figures)
+    assert (folder / "map_20231010_20231013.png").is_file()
+    (folder / "rts_comparison_20231010_20231013.png").rmdir()
+    assert main(["run", str(site_copy), "--json", "--quiet", "--workers", workers,
+                 "--pairing", "consecutive", "--to", "2023-10-13"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert not [w for w in s["warnings"] if "products not written" in w["warning"]]
+    assert _meta(site_copy, "products:cam1") == _meta(site_copy, "series:cam1")
+    assert (folder / "rts_comparison_20231010_20231013.png").is_file()
 
 
 def test_the_progress_moves_through_the_products_too(site_copy):
