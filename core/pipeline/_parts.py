@@ -38,8 +38,24 @@ __all__ = ["PartRunner"]
 log = logging.getLogger("diphorm.run")
 
 
-def _warm_up() -> None:
-    """The helper's imports, once, when it starts: what its parts draw and write with."""
+def _orphaned() -> None:
+    """In the helper (a thread): end it at once when its parent process is gone (killed: the
+    pool's pipes stay open in the helper itself, which would wait for a part for ever). A
+    part cut short leaves only its temporary file, which the next run removes."""
+    import multiprocessing as mp
+    import os
+    from multiprocessing.connection import wait
+
+    parent = mp.parent_process()
+    if parent is not None:
+        wait([parent.sentinel])
+        os._exit(1)
+
+
+def _start_helper() -> None:
+    """The helper's start (the pool's initializer): the watch on its parent, and the imports
+    its parts draw and write with, once."""
+    threading.Thread(target=_orphaned, name="diphorm-parent-watch", daemon=True).start()
     import geopandas  # noqa: F401
     import matplotlib.backends.backend_agg  # noqa: F401
     import matplotlib.figure  # noqa: F401
@@ -115,7 +131,7 @@ class PartRunner:
 
             self._pool = cf.ProcessPoolExecutor(max_workers=1,
                                                 mp_context=mp.get_context("spawn"),
-                                                initializer=_warm_up)
+                                                initializer=_start_helper)
             ready = self._pool.submit(int)        # starts the process (and its imports) now
             ready.add_done_callback(self._ready)
             self._thread = threading.Thread(target=self._dispatch, name="diphorm-parts",

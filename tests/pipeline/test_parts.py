@@ -100,3 +100,37 @@ def test_an_error_here_leaves_the_queue_and_ends_the_helper():
             queued = runner.submit("never", _where_am_i, "never")
             raise RuntimeError("boom")
     assert not queued.done.is_set() and runner._pool is None
+
+
+def test_a_helper_whose_parent_was_killed_ends():
+    """The main process ends mid-part without any clean-up (os._exit, as a SIGKILL would):
+    its helper does not wait for parts for ever, it ends within seconds."""
+    import subprocess
+    import sys
+
+    script = (
+        "import os, time\n"
+        "from diphorm.core.pipeline._parts import PartRunner\n"
+        "with PartRunner(2) as runner:\n"
+        "    part = runner.submit('pid', os.getpid)\n"
+        "    runner.finish()\n"
+        "    print(part.result, flush=True)\n"
+        "    runner.submit('slow', time.sleep, 60)\n"
+        "    time.sleep(1.0)\n"
+        "    os._exit(0)\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    helper = int(out.stdout.split()[0])
+    assert helper != os.getpid()
+    end = time.monotonic() + 20
+    while _alive(helper):
+        assert time.monotonic() < end, f"the helper {helper} outlived its parent"
+        time.sleep(0.1)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
