@@ -245,8 +245,10 @@ def _rasters(runner, site, cam, period, odir, tag, t_to, spacing_px, spacing_m, 
     out = _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois)
     camera = Camera.load(cam.file)
     keep = ["col", "row"] + [c for c, _ in MAP_BANDS]
+    # held to the end: the helper draws the figures meanwhile, and whichever process is free
+    # first writes it (this one, when its own share is the smaller: a daily run's)
     runner.submit("image view", _image_view, period[[c for c in keep if c in period.columns]],
-                  (camera.height, camera.width), spacing_px, odir, tag, cam.id)
+                  (camera.height, camera.width), spacing_px, odir, tag, cam.id, last=True)
     return out
 
 

@@ -116,6 +116,7 @@ class PartRunner:
         self.parallel = int(processes) > 1
         self.parts: list[Part] = []
         self._queue: collections.deque = collections.deque()
+        self._held: list[Part] = []              # submitted with last=True
         self._cond = threading.Condition()
         self._closing = False
         self._broken = False
@@ -144,6 +145,7 @@ class PartRunner:
             self._closing = True
             if exc_type is not None:
                 self._queue.clear()           # (an error here: the queued parts are moot)
+                self._held.clear()
             self._cond.notify_all()
         if self._thread is not None:
             self._thread.join()
@@ -157,15 +159,19 @@ class PartRunner:
             self.ready_s = time.perf_counter() - self._started
 
     # ---- the parts --------------------------------------------------------------------
-    def submit(self, name: str, fn, *args, figure: bool = False, **kwargs) -> Part:
+    def submit(self, name: str, fn, *args, figure: bool = False, last: bool = False,
+               **kwargs) -> Part:
         """A part: to the helper (in order) or, without one, run here now. ``figure``: it
-        draws with matplotlib (this process takes it back only if it has matplotlib)."""
+        draws with matplotlib (this process takes it back only if it has matplotlib).
+        ``last``: held until :meth:`finish`, where whichever process is free first takes it
+        (a long part that needs no matplotlib: the helper is kept for the figures meanwhile,
+        and this process has its own work until then)."""
         part = Part(name, fn, args, kwargs, figure=figure)
         self.parts.append(part)
         with self._cond:
             queued = self.parallel and not self._broken
             if queued:
-                self._queue.append(part)
+                (self._held if last else self._queue).append(part)
                 self._cond.notify_all()
         if not queued:
             part.run_here()
@@ -216,6 +222,15 @@ class PartRunner:
         """Wait for every part (running here those the helper has not started, when this
         process may); re-raise the first error, with ``product`` set to the part's name.
         Returns the parts' results merged (their dicts, in submission order)."""
+        with self._cond:
+            for part in self._held:
+                if self._broken:          # no helper any more: here (below)
+                    part.lost = True
+                    part.done.set()
+                else:
+                    self._queue.append(part)
+            self._held.clear()
+            self._cond.notify_all()
         while (part := self._take_back()) is not None:
             part.run_here()
         merged: dict = {}

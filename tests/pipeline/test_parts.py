@@ -134,3 +134,14 @@ def _alive(pid: int) -> bool:
     except ProcessLookupError:
         return False
     return True
+
+
+@pytest.mark.parametrize("processes", [1, 2])
+def test_a_part_held_to_the_end_runs_once_this_process_finishes(processes):
+    with PartRunner(processes) as runner:
+        held = runner.submit("image view", _where_am_i, "held", last=True)
+        if processes == 2:
+            time.sleep(0.5)
+            assert not held.done.is_set() and held.where == ""   # held, not handed
+        got = runner.finish()
+    assert held.done.is_set() and got["held"] > 0
