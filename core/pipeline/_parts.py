@@ -8,12 +8,15 @@ helper process, spawned when the runner opens so that its imports (matplotlib, G
 read the store or hold the whole series. The helper takes the parts that draw with matplotlib
 first; when this process has nothing else to do it takes back the parts the helper has not
 started (the two end together), except those that draw when this process has not imported
-matplotlib (the helper has: a second import costs more than the figure). With ``processes=1`` (QGIS: its executable cannot start a Python process) a
-part runs at once, here, as a plain call.
+matplotlib (the helper has: a second import costs more than the figure). A part submitted
+``last`` waits for that moment, taken by whichever process is free first. With
+``processes=1`` (QGIS: its executable cannot start a Python process) a part runs at once,
+here, as a plain call.
 
 Spawned, not forked: this process holds an open SQLite connection, GDAL's caches and the
 threads of the run's pool; a fork copies them in whatever state a thread left them, a
-spawned interpreter starts clean (as the run's own pool, :mod:`._executor`).
+spawned interpreter starts clean (as the run's own pool, :mod:`._executor`). The helper ends
+when this process is gone.
 
 Failures. A part that raised raises its error again here, from :meth:`PartRunner.finish`,
 with the part's name in its ``product`` attribute (the run's warning names it); the other

@@ -1,5 +1,5 @@
-"""The products' parts in this process and in a spawned helper (:mod:`diphorm.core.pipeline._parts`):
-results, errors that name their part, a helper that dies, and parts taken back."""
+"""The products' parts here and in a spawned helper (:mod:`diphorm.core.pipeline._parts`):
+results, errors that name their part, a helper that dies, parts taken back or held."""
 
 from __future__ import annotations
 
