@@ -150,7 +150,8 @@ def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
         spacing_px = float(site.dic.get("spacing", 40))
         spacing_m = spacing_px * gsd
         # the ROI polygons (and their id field), read once for the ROI products and the map
-        rois = read_rois(site) if site.rois else None
+        rois = read_rois(site) if site.rois and {"raster", "rois", "compare"} & set(what) \
+            else None
         seconds = {"read": time.perf_counter() - started}
         waited = 0.0    # finishing the parts: waiting for the helper, running those taken back
         for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest

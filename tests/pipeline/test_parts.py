@@ -145,3 +145,10 @@ def test_a_part_held_to_the_end_runs_once_this_process_finishes(processes):
             assert not held.done.is_set() and held.where == ""   # held, not handed
         got = runner.finish()
     assert held.done.is_set() and got["held"] > 0
+
+
+def test_export_refuses_fewer_than_one_process(week_site, capsys):
+    from diphorm.core.cli import main
+
+    assert main(["export", str(week_site), "--workers", "0"]) == 2
+    assert "--workers must be ≥ 1, got 0" in capsys.readouterr().err
