@@ -168,15 +168,24 @@ def _log_stages(site: Path) -> tuple[dict, dict]:
 
 def _log_products(site: Path) -> dict:
     """``{product: wall s}`` of the last run's products (the run log's "products of CAM in …"
-    line; the first camera's)."""
+    line; the first camera's): the main process's steps, then its parts as ``here: NAME``
+    and the helper process's as ``helper: NAME``."""
     import re
 
     lines = (site / "logs" / "run.log").read_text(encoding="utf-8").splitlines()
     found = [ln for ln in lines if re.search(r"products of \S+ in [0-9.]+ s: ", ln)]
     if not found:
         return {}
-    return {k: float(v) for k, v in (part.rsplit(" ", 1) for part in
-                                     found[-1].split(" s: ", 1)[1].split(", "))}
+    steps, _, parts = found[-1].split(" s: ", 1)[1].partition("; parts: ")
+    out = {k: float(v) for k, v in (s.rsplit(" ", 1) for s in steps.split(", "))}
+    for side in parts.split("; "):      # "here a 1.0, b 2.0" / "helper process (…): c 3.0"
+        where, _, items = side.partition(": ") if side.startswith("helper") else \
+            side.partition(" ")
+        for item in filter(None, items.split(", ")):
+            if item != "-":
+                k, v = item.rsplit(" ", 1)
+                out[f"{where.split()[0]}: {k}"] = float(v)
+    return out
 
 
 def _spacing(site: Path):
