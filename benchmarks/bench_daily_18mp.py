@@ -173,10 +173,12 @@ def _log_products(site: Path) -> dict:
     import re
 
     lines = (site / "logs" / "run.log").read_text(encoding="utf-8").splitlines()
-    found = [ln for ln in lines if re.search(r"products of \S+ in [0-9.]+ s: ", ln)]
+    found = [ln for ln in lines if re.search(r"products of \S+ in [0-9.]+ s( \(.*?\))?: ",
+                                             ln)]
     if not found:
         return {}
-    steps, _, parts = found[-1].split(" s: ", 1)[1].partition("; parts: ")
+    steps, _, parts = found[-1].split("): " if " CPU-s here): " in found[-1] else " s: ",
+                                      1)[1].partition("; parts: ")
     out = {k: float(v) for k, v in (s.rsplit(" ", 1) for s in steps.split(", "))}
     for side in parts.split("; "):      # "here a 1.0, b 2.0" / "helper process (…): c 3.0"
         where, _, items = side.partition(": ") if side.startswith("helper") else \

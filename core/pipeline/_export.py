@@ -125,7 +125,7 @@ def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
 
     results = {}
     for cam in cams:
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.process_time()
         series, nodes = _frames(store, cam)
         if series.empty:
             continue
@@ -185,7 +185,8 @@ def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
         t_wait = time.perf_counter()
         res.update(runner.finish())     # every part: only then are the products written
         seconds["finish"] = waited + time.perf_counter() - t_wait
-        log.info("products of %s in %.1f s: %s; parts: %s", cam, time.perf_counter() - started,
+        log.info("products of %s in %.1f s (%.1f CPU-s here): %s; parts: %s", cam,
+                 time.perf_counter() - started, time.process_time() - cpu_started,
                  ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()), runner.timings())
         results[cam] = res
     return results

@@ -70,10 +70,10 @@ def _start_helper() -> None:
 
 
 def _timed(fn, args, kwargs):
-    """``(fn(*args, **kwargs), seconds)``: what a part returns from the helper."""
-    t = time.perf_counter()
+    """``(fn(*args, **kwargs), seconds, CPU seconds)``: what a part returns from the helper."""
+    t, c = time.perf_counter(), time.process_time()
     out = fn(*args, **kwargs)
-    return out, time.perf_counter() - t
+    return out, time.perf_counter() - t, time.process_time() - c
 
 
 @dataclass(eq=False)
@@ -88,6 +88,7 @@ class Part:
     figure: bool = False
     where: str = ""
     seconds: float = 0.0
+    cpu_s: float = 0.0            # in the helper (a shared machine: its seconds say less)
     result: object = None
     error: BaseException | None = None
     lost: bool = False            # its helper died: run it here
@@ -195,7 +196,7 @@ class PartRunner:
                 self._queue.remove(part)
                 part.where = "helper"
             try:
-                part.result, part.seconds = self._pool.submit(
+                part.result, part.seconds, part.cpu_s = self._pool.submit(
                     _timed, part.fn, part.args, part.kwargs).result()
             except cf.process.BrokenProcessPool:
                 log.warning("the products' helper process died (while it ran %s): its parts "
@@ -268,6 +269,7 @@ class PartRunner:
         here, helper = side("here"), side("helper")
         text = f"here {here or '-'}"
         if self.parallel:
-            ready = "" if self.ready_s is None else f" (ready {self.ready_s:.1f} s after start)"
-            text += f"; helper process{ready}: {helper or '-'}"
+            ready = "" if self.ready_s is None else f"ready {self.ready_s:.1f} s after start, "
+            cpu = sum(p.cpu_s for p in done if p.where == "helper")
+            text += f"; helper process ({ready}{cpu:.1f} CPU-s): {helper or '-'}"
         return text
