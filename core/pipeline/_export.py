@@ -153,7 +153,6 @@ def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
         rois = read_rois(site) if site.rois and {"raster", "rois", "compare"} & set(what) \
             else None
         seconds = {"read": time.perf_counter() - started}
-        waited = 0.0    # finishing the parts: waiting for the helper, running those taken back
         for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
             t_item = time.perf_counter()
             if item == "raster":
@@ -174,17 +173,13 @@ def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
                                            t_to, spacing_m, rois))
                 res.update(_compare(runner, site, sub, nodes, odir, tag, spacing_m,
                                     res.get("map_raster"), t_from, t_to))
-            elif item == "report":
-                t_wait = time.perf_counter()
-                res.update(runner.finish())         # the figures and tables it shows
-                waited += time.perf_counter() - t_wait
-                t_item += time.perf_counter() - t_wait
+            elif item == "report":       # drawn once the figures are (a part after them)
                 _report(runner, site, store, cam, res, odir, tag, t_from, t_to)
             seconds[item] = time.perf_counter() - t_item
             tick()
         t_wait = time.perf_counter()
         res.update(runner.finish())     # every part: only then are the products written
-        seconds["finish"] = waited + time.perf_counter() - t_wait
+        seconds["finish"] = time.perf_counter() - t_wait
         log.info("products of %s in %.1f s (%.1f CPU-s here): %s; parts: %s", cam,
                  time.perf_counter() - started, time.process_time() - cpu_started,
                  ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()), runner.timings())
@@ -463,16 +458,54 @@ def _alert_summary(alerts) -> str:
 
 
 def _report(runner, site, store, cam, res, odir, tag, t_from, t_to) -> None:
-    """The report's content (here: the store's gaps and alerts, the tables the other products
-    wrote); a part draws it (HTML + PDF)."""
+    """The report: its content from the store here (gaps, alerts); a part draws it (HTML +
+    PDF) once the figures are drawn, with them and the tables the other products wrote."""
     from ..products import ReportContent
 
-    figures = [(cap, res[k]) for k, cap in (
+    events = store.query("SELECT DISTINCT day, reason FROM run_events WHERE camera = ? "
+                         "AND kind = 'gap' ORDER BY day, reason", (cam,))
+    gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
+    alerts = _report_alerts(store, cam, t_from, t_to)
+    content = ReportContent(
+        title="DIPHORM monitoring report",
+        site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
+        summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
+                 "from the daily photos (DIPHORM). " + _alert_summary(alerts)
+                 + " Products of this period are listed below."),
+        gaps=gaps, alerts=alerts,
+        method=("Photos are rated for quality, the best of each day is selected, undistorted, "
+                "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
+                "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "
+                "the depth map of the laser scan valid at each date (θ ≤ 70°) and accumulated "
+                "by weighted least squares over the network of pairs."),
+        uncertainties=("Each node's 1σ (sigma_mm) propagates the correlation's σ through the "
+                       "local ground sampling distance; interpolated days are flagged."))
+    runner.submit("report", _write_report, odir, content, f"report_{tag}", dict(res),
+                  figure=True, after=runner.figures())
+
+
+def _write_report(odir, content, name, res, inputs=None) -> dict:
+    """Write the report of ``content`` with the figures and tables of the products ``res``
+    and ``inputs`` (the results of the parts it waited for)."""
+    from dataclasses import replace
+
+    from ..products import write_report
+
+    res = {**res, **(inputs or {})}
+    content = replace(content, figures=_report_figures(res), tables=_report_tables(res))
+    return {f"report_{k}": str(v) for k, v in write_report(odir, content, name=name).items()}
+
+
+def _report_figures(res) -> list:
+    return [(cap, res[k]) for k, cap in (
         ("map_png", "Displacement magnitude of the period (map view) with the horizontal "
                     "displacement of the nodes and the ROIs"),
         ("roi_curves_png", "Cumulative displacement of the ROIs with their phases"),
         ("roi_violins_png", "Monthly distributions of the node displacements per ROI"),
         ("compare_png", "DIPHORM against the RTS targets")) if k in res]
+
+
+def _report_tables(res) -> list:
     import json
 
     import pandas as pd
@@ -498,28 +531,4 @@ def _report(runner, site, store, cam, res, odir, tag, t_from, t_to) -> None:
                            "raster's cells (mm)",
                            [{k: st.get(k) for k in ("n", "mean_mm", "std_mm", "rmse_mm",
                                                     "median_mm", "p05_mm", "p95_mm")}]))
-    events = store.query("SELECT DISTINCT day, reason FROM run_events WHERE camera = ? "
-                         "AND kind = 'gap' ORDER BY day, reason", (cam,))
-    gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
-    alerts = _report_alerts(store, cam, t_from, t_to)
-    content = ReportContent(
-        title="DIPHORM monitoring report",
-        site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
-        summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
-                 "from the daily photos (DIPHORM). " + _alert_summary(alerts)
-                 + " Products of this period are listed below."),
-        figures=figures, gaps=gaps, tables=tables, alerts=alerts,
-        method=("Photos are rated for quality, the best of each day is selected, undistorted, "
-                "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
-                "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "
-                "the depth map of the laser scan valid at each date (θ ≤ 70°) and accumulated "
-                "by weighted least squares over the network of pairs."),
-        uncertainties=("Each node's 1σ (sigma_mm) propagates the correlation's σ through the "
-                       "local ground sampling distance; interpolated days are flagged."))
-    runner.submit("report", _write_report, odir, content, f"report_{tag}", figure=True)
-
-
-def _write_report(odir, content, name) -> dict:
-    from ..products import write_report
-
-    return {f"report_{k}": str(v) for k, v in write_report(odir, content, name=name).items()}
+    return tables

@@ -86,6 +86,7 @@ class Part:
     args: tuple
     kwargs: dict
     figure: bool = False
+    after: tuple = ()             # parts whose results it takes as ``inputs``
     where: str = ""
     seconds: float = 0.0
     cpu_s: float = 0.0            # in the helper (a shared machine: its seconds say less)
@@ -95,13 +96,34 @@ class Part:
     collected: bool = False       # finish() has given its result
     done: threading.Event = field(default_factory=threading.Event)
 
+    def ready(self) -> bool:
+        """Its parts ``after`` are complete (done, and not lost with a dead helper)."""
+        return all(p.done.is_set() and not p.lost for p in self.after)
+
+    def call(self) -> tuple:
+        """``(fn, args, kwargs)`` with the merged results of the parts ``after`` as
+        ``inputs``, or None when one of them failed (this part then fails with its error)."""
+        failed = next((p.error for p in self.after if p.error is not None), None)
+        if failed is not None:
+            self.error = failed
+            return None
+        if not self.after:
+            return self.fn, self.args, self.kwargs
+        inputs: dict = {}
+        for p in self.after:
+            inputs.update(p.result if isinstance(p.result, dict) else {})
+        return self.fn, self.args, {**self.kwargs, "inputs": inputs}
+
     def run_here(self) -> None:
         self.where, self.lost, self.error = "here", False, None
         t = time.perf_counter()
-        try:
-            self.result = self.fn(*self.args, **self.kwargs)
-        except Exception as exc:       # given back by finish(), with the part's name
-            self.error = exc
+        call = self.call()
+        if call is not None:
+            fn, args, kwargs = call
+            try:
+                self.result = fn(*args, **kwargs)
+            except Exception as exc:       # given back by finish(), with the part's name
+                self.error = exc
         self.seconds = time.perf_counter() - t
         self.done.set()
 
@@ -164,13 +186,15 @@ class PartRunner:
 
     # ---- the parts --------------------------------------------------------------------
     def submit(self, name: str, fn, *args, figure: bool = False, last: bool = False,
-               **kwargs) -> Part:
+               after=(), **kwargs) -> Part:
         """A part: to the helper (in order) or, without one, run here now. ``figure``: it
         draws with matplotlib (this process takes it back only if it has matplotlib).
         ``last``: held until :meth:`finish`, where whichever process is free first takes it
         (a long part that needs no matplotlib: the helper is kept for the figures meanwhile,
-        and this process has its own work until then)."""
-        part = Part(name, fn, args, kwargs, figure=figure)
+        and this process has its own work until then). ``after``: parts it waits for; it is
+        called with their merged results as ``inputs`` (it fails with the error of one that
+        failed)."""
+        part = Part(name, fn, args, kwargs, figure=figure, after=tuple(after))
         self.parts.append(part)
         with self._cond:
             queued = self.parallel and not self._broken
@@ -187,17 +211,21 @@ class PartRunner:
         them back."""
         while True:
             with self._cond:
-                while not self._queue and not self._closing:
-                    self._cond.wait()
-                if not self._queue:
-                    return
+                while not (ready := [p for p in self._queue if p.ready()]):
+                    if self._closing:
+                        return
+                    # (a part waiting for others: this process may be making them)
+                    self._cond.wait(0.05 if self._queue else None)
                 # the figures first: no one else draws them as cheaply
-                part = next((p for p in self._queue if p.figure), self._queue[0])
+                part = next((p for p in ready if p.figure), ready[0])
                 self._queue.remove(part)
                 part.where = "helper"
+            call = part.call()
+            if call is None:              # one of its parts ``after`` failed
+                part.done.set()
+                continue
             try:
-                part.result, part.seconds, part.cpu_s = self._pool.submit(
-                    _timed, part.fn, part.args, part.kwargs).result()
+                part.result, part.seconds, part.cpu_s = self._pool.submit(_timed, *call).result()
             except cf.process.BrokenProcessPool:
                 log.warning("the products' helper process died (while it ran %s): its parts "
                             "run in the main process", part.name)
@@ -212,12 +240,16 @@ class PartRunner:
                 part.error = exc
             part.done.set()
 
+    def figures(self) -> list[Part]:
+        """The parts that draw, submitted since the last :meth:`finish`."""
+        return [p for p in self.parts if p.figure and not p.collected]
+
     def _take_back(self) -> Part | None:
         """The last queued part this process may run, removed from the queue; None if none."""
         here = "matplotlib.figure" in sys.modules
         with self._cond:
             for part in reversed(self._queue):
-                if here or not part.figure:
+                if (here or not part.figure) and part.ready():
                     self._queue.remove(part)
                     return part
         return None
@@ -237,12 +269,16 @@ class PartRunner:
             self._cond.notify_all()
         while (part := self._take_back()) is not None:
             part.run_here()
+            with self._cond:
+                self._cond.notify_all()       # (a part may wait for it)
         merged: dict = {}
         failed = None
         for part in [p for p in self.parts if not p.collected]:
             part.done.wait()
             if part.lost:
                 part.run_here()
+                with self._cond:
+                    self._cond.notify_all()
             part.collected = True
             if part.error is not None and failed is None:
                 failed = part

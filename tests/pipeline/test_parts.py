@@ -152,3 +152,22 @@ def test_export_refuses_fewer_than_one_process(week_site, capsys):
 
     assert main(["export", str(week_site), "--workers", "0"]) == 2
     assert "--workers must be ≥ 1, got 0" in capsys.readouterr().err
+
+
+def _gathers(tag: str, inputs=None) -> dict:
+    return {tag: sorted(inputs)}
+
+
+@pytest.mark.parametrize("processes", [1, 2])
+def test_a_part_after_others_takes_their_results_or_their_error(processes):
+    with PartRunner(processes) as runner:
+        firsts = [runner.submit(f"f{i}", _slow, 0.3, f"f{i}", figure=True) for i in range(2)]
+        report = runner.submit("report", _gathers, "report", figure=True, after=firsts)
+        got = runner.finish()
+    assert got["report"] == ["f0", "f1"] and report.where in ("here", "helper")
+    with PartRunner(processes) as runner:
+        bad = runner.submit("figure", _fails, "the figure", figure=True)
+        runner.submit("report", _gathers, "report", after=[bad])
+        with pytest.raises(InputError, match="the figure cannot") as err:
+            runner.finish()
+    assert err.value.product == "figure"
