@@ -113,7 +113,8 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         if progress is not None:
             progress(100.0 * done / steps)
 
-    with PartRunner(processes) as runner:
+    # (the node series alone has no part: no helper for it)
+    with PartRunner(processes if set(what) - {"series"} else 1) as runner:
         return _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
                                runner)
 
