@@ -32,6 +32,9 @@ from ..errors import InputError
 __all__ = ["EXPORTS", "export_site"]
 
 EXPORTS = ("raster", "arrows", "series", "rois", "compare", "report")
+#: The order this process makes them in: first those that give the helper process its figures
+#: (the node series feeds none), the report last (it shows the rest).
+_ORDER = ("raster", "arrows", "rois", "compare", "series", "report")
 
 log = logging.getLogger("diphorm.run")
 
@@ -154,7 +157,7 @@ def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
         rois = read_rois(site) if site.rois and {"raster", "rois", "compare"} & set(what) \
             else None
         seconds = {"read": time.perf_counter() - started}
-        for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
+        for item in [w for w in _ORDER if w in what]:
             t_item = time.perf_counter()
             if item == "raster":
                 res.update(_rasters(runner, site, cam_entry, period_xy, odir, tag, t_to,
