@@ -239,18 +239,16 @@ def _map_figure(map_path, period, odir, tag, rois=None) -> dict:
 
 
 def _rasters(runner, site, cam, period, odir, tag, t_to, spacing_px, spacing_m, rois=None):
-    """The map-view raster (here) and the image-view raster and contours (a part)."""
+    """The image-view raster and contours (a part: the helper's first, while this process
+    writes the map-view raster) and the map-view raster (here)."""
     from ..camera import Camera
     from ..products import MAP_BANDS
 
-    out = _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois)
     camera = Camera.load(cam.file)
     keep = ["col", "row"] + [c for c, _ in MAP_BANDS]
-    # held to the end: the helper draws the figures meanwhile, and whichever process is free
-    # first writes it (this one, when its own share is the smaller: a daily run's)
     runner.submit("image view", _image_view, period[[c for c in keep if c in period.columns]],
-                  (camera.height, camera.width), spacing_px, odir, tag, cam.id, last=True)
-    return out
+                  (camera.height, camera.width), spacing_px, odir, tag, cam.id)
+    return _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois)
 
 
 def _image_view(period, shape, spacing_px, odir, tag, cam_id) -> dict:

@@ -8,10 +8,9 @@ helper process, spawned when the runner opens so that its imports (matplotlib, G
 read the store or hold the whole series. The helper takes the parts that draw with matplotlib
 first; when this process has nothing else to do it takes back the parts the helper has not
 started (the two end together), except those that draw when this process has not imported
-matplotlib (the helper has: a second import costs more than the figure). A part submitted
-``last`` waits for that moment, taken by whichever process is free first. With
-``processes=1`` (QGIS: its executable cannot start a Python process) a part runs at once,
-here, as a plain call.
+matplotlib (the helper has: a second import costs more than the figure). A part may wait
+for others and take their results (the report, the figures). With ``processes=1`` (QGIS: its
+executable cannot start a Python process) a part runs at once, here, as a plain call.
 
 Spawned, not forked: this process holds an open SQLite connection, GDAL's caches and the
 threads of the run's pool; a fork copies them in whatever state a thread left them, a
@@ -142,7 +141,6 @@ class PartRunner:
         self.parallel = int(processes) > 1
         self.parts: list[Part] = []
         self._queue: collections.deque = collections.deque()
-        self._held: list[Part] = []              # submitted with last=True
         self._cond = threading.Condition()
         self._closing = False
         self._broken = False
@@ -171,7 +169,6 @@ class PartRunner:
             self._closing = True
             if exc_type is not None:
                 self._queue.clear()           # (an error here: the queued parts are moot)
-                self._held.clear()
             self._cond.notify_all()
         if self._thread is not None:
             self._thread.join()
@@ -185,21 +182,17 @@ class PartRunner:
             self.ready_s = time.perf_counter() - self._started
 
     # ---- the parts --------------------------------------------------------------------
-    def submit(self, name: str, fn, *args, figure: bool = False, last: bool = False,
-               after=(), **kwargs) -> Part:
+    def submit(self, name: str, fn, *args, figure: bool = False, after=(), **kwargs) -> Part:
         """A part: to the helper (in order) or, without one, run here now. ``figure``: it
         draws with matplotlib (this process takes it back only if it has matplotlib).
-        ``last``: held until :meth:`finish`, where whichever process is free first takes it
-        (a long part that needs no matplotlib: the helper is kept for the figures meanwhile,
-        and this process has its own work until then). ``after``: parts it waits for; it is
-        called with their merged results as ``inputs`` (it fails with the error of one that
-        failed)."""
+        ``after``: parts it waits for; it is called with their merged results as ``inputs``
+        (it fails with the error of one that failed)."""
         part = Part(name, fn, args, kwargs, figure=figure, after=tuple(after))
         self.parts.append(part)
         with self._cond:
             queued = self.parallel and not self._broken
             if queued:
-                (self._held if last else self._queue).append(part)
+                self._queue.append(part)
                 self._cond.notify_all()
         if not queued:
             part.run_here()
@@ -258,15 +251,6 @@ class PartRunner:
         """Wait for every part (running here those the helper has not started, when this
         process may); re-raise the first error, with ``product`` set to the part's name.
         Returns the parts' results merged (their dicts, in submission order)."""
-        with self._cond:
-            for part in self._held:
-                if self._broken:          # no helper any more: here (below)
-                    part.lost = True
-                    part.done.set()
-                else:
-                    self._queue.append(part)
-            self._held.clear()
-            self._cond.notify_all()
         while (part := self._take_back()) is not None:
             part.run_here()
             with self._cond:

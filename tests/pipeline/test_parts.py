@@ -1,5 +1,5 @@
 """The products' parts here and in a spawned helper (:mod:`diphorm.core.pipeline._parts`):
-results, errors that name their part, a helper that dies, parts taken back or held."""
+results, errors that name their part, a helper that dies, parts taken back or waiting."""
 
 from __future__ import annotations
 
@@ -134,17 +134,6 @@ def _alive(pid: int) -> bool:
     except ProcessLookupError:
         return False
     return True
-
-
-@pytest.mark.parametrize("processes", [1, 2])
-def test_a_part_held_to_the_end_runs_once_this_process_finishes(processes):
-    with PartRunner(processes) as runner:
-        held = runner.submit("image view", _where_am_i, "held", last=True)
-        if processes == 2:
-            time.sleep(0.5)
-            assert not held.done.is_set() and held.where == ""   # held, not handed
-        got = runner.finish()
-    assert held.done.is_set() and got["held"] > 0
 
 
 def test_export_refuses_fewer_than_one_process(week_site, capsys):
