@@ -32,6 +32,9 @@ from ..errors import InputError
 __all__ = ["EXPORTS", "export_site"]
 
 EXPORTS = ("raster", "arrows", "series", "rois", "compare", "report")
+#: The order this process makes them in: first those that give the helper process its figures
+#: (the node series feeds none), the report last (it shows the rest).
+_ORDER = ("raster", "arrows", "rois", "compare", "series", "report")
 
 log = logging.getLogger("diphorm.run")
 
@@ -82,15 +85,16 @@ def _with_node_positions(period, nodes):
 
 
 def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to=None,
-                camera: str | None = None, progress=None) -> dict:
+                camera: str | None = None, progress=None, processes: int = 1) -> dict:
     """Write the products of the record; returns ``{camera: {product: path or paths}}``.
 
     ``date_from`` / ``date_to``: local days (``datetime.date``) bounding the period; default the
-    whole record.
+    whole record. ``processes``: 2 has a helper process draw the figures and write the layers
+    and rasters that need no store while this one reads it (:mod:`._parts`); 1 (QGIS) does
+    everything here. The files are the same.
     """
-    import pandas as pd
-
     from ..store import _monitoring as ms
+    from ._parts import PartRunner
 
     unknown = sorted(set(what) - set(EXPORTS))
     if unknown:
@@ -101,7 +105,6 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         raise InputError(f"the store of {site.root} has no series yet: run `diphorm run` "
                          "first")
     out_root = Path(out_dir) if out_dir else Path(site.root) / "products"
-    results = {}
     steps = max(1, len(cams) * len(what))
     done = 0
 
@@ -111,10 +114,22 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         if progress is not None:
             progress(100.0 * done / steps)
 
+    # (the node series alone has no part: no helper for it)
+    with PartRunner(processes if set(what) - {"series"} else 1) as runner:
+        return _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
+                               runner)
+
+
+def _export_cameras(site, store, cams, what, out_root, date_from, date_to, tick,
+                    runner) -> dict:
+    """The products of each camera of ``cams``, their parts through ``runner``."""
+    import pandas as pd
+
     from ._series_source import SeriesSource
 
+    results = {}
     for cam in cams:
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.process_time()
         src = SeriesSource(site, store, cam)
         if src.empty:
             continue
@@ -141,24 +156,19 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
         gsd = float(np.nanmedian(nodes["gsd_m"])) if len(nodes) else 1.0
         spacing_px = float(site.dic.get("spacing", 40))
         spacing_m = spacing_px * gsd
+        # the ROI polygons (and their id field), read once for the ROI products and the map
+        rois = read_rois(site) if site.rois and {"raster", "rois", "compare"} & set(what) \
+            else None
         seconds = {"read": time.perf_counter() - started}
         log.debug("products of %s: series read from %s", cam,
                   "the run's cache" if src.from_cache else "the store")
-        for item in [w for w in EXPORTS if w in what]:     # the report last: it shows the rest
+        for item in [w for w in _ORDER if w in what]:
             t_item = time.perf_counter()
             if item == "raster":
-                res.update(_rasters(site, cam_entry, period_xy, odir, tag, t_to, spacing_px,
-                                    spacing_m))
+                res.update(_rasters(runner, site, cam_entry, period_xy, odir, tag, t_to,
+                                    spacing_px, spacing_m, rois))
             elif item == "arrows":
-                from ..products import write_arrows
-
-                mag = period["mag_mm"].to_numpy(float)
-                big = float(np.nanpercentile(mag, 95)) if np.isfinite(mag).any() else 0.0
-                # the 95th-percentile arrow about two grid spacings long on the map
-                exag = round(2.0 * spacing_m / (big / 1000.0), 0) if big > 0 else 1.0
-                res["arrows"] = str(write_arrows(odir / f"arrows_{tag}.gpkg", period, nodes,
-                                                 site.crs, exaggeration=exag))
-                res["arrow_exaggeration"] = exag
+                runner.submit("arrows", _arrows, period, nodes, site.crs, spacing_m, odir, tag)
             elif item == "series":
                 from ..products import write_node_series
 
@@ -166,19 +176,23 @@ def export_site(site, store, out_dir=None, what=EXPORTS, date_from=None, date_to
                                                       nodes, site.crs))
             elif item == "rois" and site.rois:
                 t0 = next(t for t in src.times if t >= t_from)   # the period's first date
-                res.update(_rois(site, sub, nodes, period, odir, tag, t0))
+                _rois(runner, site, sub, nodes, period, odir, tag, rois, t0)
             elif item == "compare" and site.targets:
                 if "map_raster" not in res:       # the IDW goes on the map raster's grid
-                    res.update(_map_raster(site, cam_entry, period_xy, odir, tag, t_to,
-                                           spacing_m))
-                res.update(_compare(site, sub, nodes, odir, tag, spacing_m,
+                    res.update(_map_raster(runner, site, cam_entry, period_xy, odir, tag,
+                                           t_to, spacing_m, rois))
+                res.update(_compare(runner, site, sub, nodes, odir, tag, spacing_m,
                                     res.get("map_raster"), t_from, t_to))
-            elif item == "report":
-                res.update(_report(site, store, cam, res, odir, tag, t_from, t_to))
+            elif item == "report":       # drawn once the figures are (a part after them)
+                _report(runner, site, store, cam, res, odir, tag, t_from, t_to)
             seconds[item] = time.perf_counter() - t_item
             tick()
-        log.info("products of %s in %.1f s: %s", cam, time.perf_counter() - started,
-                 ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
+        t_wait = time.perf_counter()
+        res.update(runner.finish())     # every part: only then are the products written
+        seconds["finish"] = time.perf_counter() - t_wait
+        log.info("products of %s in %.1f s (%.1f CPU-s here): %s; parts: %s", cam,
+                 time.perf_counter() - started, time.process_time() - cpu_started,
+                 ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()), runner.timings())
         results[cam] = res
     return results
 
@@ -193,9 +207,9 @@ def _bound(day, end: bool, tz):
     return pd.Timestamp(t).tz_convert("UTC")
 
 
-def _map_raster(site, cam, period, odir, tag, t_to, spacing_m) -> dict:
+def _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois=None) -> dict:
     """The period's map-view GeoTIFF on the DEM of the surface valid at its end (none when
-    that surface has no DEM), with its QML style."""
+    that surface has no DEM), with its QML style; its figure is a part for ``runner``."""
     from ..products import grid_from_raster, write_map_raster
     from ..products._maps import write_map_style
 
@@ -211,35 +225,48 @@ def _map_raster(site, cam, period, odir, tag, t_to, spacing_m) -> dict:
     mag = period["mag_mm"].to_numpy(float)
     top = float(np.nanpercentile(mag, 98)) if np.isfinite(mag).any() else 0.0
     write_map_style(path, top)          # magnitude in a colour ramp, 0 … p98 of the nodes
-    return {"map_raster": str(path), "map_png": str(_map_figure(site, path, period, odir, tag))}
+    keep = [c for c in ("x", "y", "de_mm", "dn_mm") if c in period.columns]
+    runner.submit("map figure", _map_figure, path, period[keep], odir, tag, rois, figure=True)
+    return {"map_raster": str(path)}
 
 
-def _map_figure(site, map_path, period, odir, tag):
-    """The map raster's magnitude with the nodes' arrows and the ROI outlines, as a PNG."""
+def _map_figure(map_path, period, odir, tag, rois=None) -> dict:
+    """The map raster's magnitude with the nodes' arrows and the ROI outlines (``rois``: the
+    layer and its id field, :func:`read_rois`), as a PNG."""
     from ..io.rasters import read_raster
     from ..products import NODATA, grid_from_raster, plot_map
 
+    rois, id_field = rois or (None, "id")
     bands, meta = read_raster(map_path)
     mag = bands[4].astype(np.float64)
     mag[mag == (NODATA if meta.get("nodata") is None else meta["nodata"])] = np.nan
-    rois, idf = read_rois(site) if site.rois else (None, "id")
-    return plot_map(odir / f"map_{tag}.png", mag, grid_from_raster(map_path), period,
-                    rois=rois, id_field=idf)
+    return {"map_png": str(plot_map(odir / f"map_{tag}.png", mag, grid_from_raster(map_path),
+                                    period, rois=rois, id_field=id_field))}
 
 
-def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
+def _rasters(runner, site, cam, period, odir, tag, t_to, spacing_px, spacing_m, rois=None):
+    """The image-view raster and contours (a part: the helper's first, while this process
+    writes the map-view raster) and the map-view raster (here)."""
     from ..camera import Camera
+    from ..products import MAP_BANDS
+
+    camera = Camera.load(cam.file)
+    keep = ["col", "row"] + [c for c, _ in MAP_BANDS]
+    runner.submit("image view", _image_view, period[[c for c in keep if c in period.columns]],
+                  (camera.height, camera.width), spacing_px, odir, tag, cam.id)
+    return _map_raster(runner, site, cam, period, odir, tag, t_to, spacing_m, rois)
+
+
+def _image_view(period, shape, spacing_px, odir, tag, cam_id) -> dict:
+    """The image-view raster and its contours over the photo (Fig. 12)."""
     from ..products import image_view_bands, write_image_contours, write_image_view_raster
 
-    out = _map_raster(site, cam, period, odir, tag, t_to, spacing_m)
-    camera = Camera.load(cam.file)
-    shape = (camera.height, camera.width)
     # one interpolation for the raster and the contours (the same 4 px grid)
     bands = image_view_bands(period, shape, 1.5 * spacing_px, step=4)
     path, _ = write_image_view_raster(odir / f"image_view_{tag}.tif", period, shape,
                                       max_distance_px=1.5 * spacing_px, step=4,
-                                      tags={"period": tag, "camera": cam.id}, bands=bands)
-    out["image_raster"] = str(path)
+                                      tags={"period": tag, "camera": cam_id}, bands=bands)
+    out = {"image_raster": str(path)}
     mag = period["mag_mm"].to_numpy(float)
     if np.isfinite(mag).sum() > 3:
         top = float(np.nanpercentile(mag, 95))
@@ -252,6 +279,19 @@ def _rasters(site, cam, period, odir, tag, t_to, spacing_px, spacing_m):
     return out
 
 
+def _arrows(period, nodes, crs, spacing_m, odir, tag) -> dict:
+    """The arrow layer of the period, its arrows exaggerated to be seen on the map."""
+    from ..products import write_arrows
+
+    mag = period["mag_mm"].to_numpy(float)
+    big = float(np.nanpercentile(mag, 95)) if np.isfinite(mag).any() else 0.0
+    # the 95th-percentile arrow about two grid spacings long on the map
+    exag = round(2.0 * spacing_m / (big / 1000.0), 0) if big > 0 else 1.0
+    return {"arrows": str(write_arrows(odir / f"arrows_{tag}.gpkg", period, nodes, crs,
+                                       exaggeration=exag)),
+            "arrow_exaggeration": exag}
+
+
 def read_rois(site):
     """The site's ROI polygons (``[rois]``) and their id field (default ``id``)."""
     import geopandas as gpd
@@ -262,8 +302,10 @@ def read_rois(site):
     return rois, site.rois.get("id_field", "id")
 
 
-def _rois(site, rows, nodes, period, odir, tag, t0):
-    """The ROI products; ``rows(node_ids)``: the series rows of the period of those nodes."""
+def _rois(runner, site, rows, nodes, period, odir, tag, rois, t0) -> None:
+    """The ROIs' statistics, curves, phases and monthly distributions (here: they need the
+    series; ``rows(node_ids)``: the series rows of the period of those nodes), written with
+    their figures by a part."""
     from ..analysis import (
         fit_piecewise_linear,
         monthly_distributions,
@@ -271,9 +313,7 @@ def _rois(site, rows, nodes, period, odir, tag, t0):
         roi_curves,
         roi_statistics,
     )
-    from ..products import write_roi_products
-
-    rois, idf = read_rois(site)
+    rois, idf = rois
     membership = nodes_in_rois(nodes, rois, id_field=idf)
     stats = roi_statistics(period, membership, nodes)
     curves, fits = {}, {}
@@ -291,8 +331,15 @@ def _rois(site, rows, nodes, period, odir, tag, t0):
         if ok.sum() >= 6:
             fits[rid] = fit_piecewise_linear(days[ok], y[ok])
     dist = monthly_distributions(series, membership, tz=site.timezone)
-    files = write_roi_products(odir, stats, rois, site.crs, id_field=idf, curves=curves,
-                               fits=fits, t0=t0, distributions=dist, prefix="roi")
+    runner.submit("roi products", _roi_products, odir, stats, rois, site.crs, idf, curves,
+                  fits, t0, dist, figure=True)
+
+
+def _roi_products(odir, stats, rois, crs, id_field, curves, fits, t0, distributions) -> dict:
+    from ..products import write_roi_products
+
+    files = write_roi_products(odir, stats, rois, crs, id_field=id_field, curves=curves,
+                               fits=fits, t0=t0, distributions=distributions, prefix="roi")
     return {f"roi_{k}": str(v) for k, v in files.items()}
 
 
@@ -314,16 +361,15 @@ def _dense_series(series) -> dict:
     return grid
 
 
-def _compare(site, rows, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
+def _compare(runner, site, rows, nodes, odir, tag, spacing_m, map_path=None, t_from=None,
              t_to=None):
-    """The comparison with the RTS targets (JSON, CSV, Fig. 14-style PNG) and, on the map
-    raster's grid, the IDW of the targets' displacements over the period and DIPHORM − IDW
-    with its statistics (paper Fig. 9)."""
+    """The comparison with the RTS targets (JSON, CSV; the Fig. 14-style PNG a part) and, on
+    the map raster's grid, the IDW of the targets' displacements over the period and
+    DIPHORM − IDW with its statistics (paper Fig. 9)."""
     import json
 
     from ..analysis import compare_with_targets
     from ..io.rts import read_rts_series, read_rts_targets
-    from ..products import plot_rts_comparison
 
     tg = site.targets
     if not tg.get("series"):
@@ -348,13 +394,34 @@ def _compare(site, rows, nodes, odir, tag, spacing_m, map_path=None, t_from=None
         summary["idw"] = {"power": 2.0, "radius_m": None, "period": [str(t_from), str(t_to)],
                           "raster": str(idw["idw_tif"]), "difference": str(idw["diff_tif"]),
                           "difference_statistics": idw["statistics"]}
-    Path(out["compare_json"]).write_text(json.dumps(summary, indent=2, default=str))
+    _replace(out["compare_json"], lambda tmp: tmp.write_text(json.dumps(summary, indent=2,
+                                                                         default=str)))
     csv = odir / f"rts_comparison_{tag}.csv"
-    cmp.pairs.to_csv(csv, index=False)
+    _replace(csv, lambda tmp: cmp.pairs.to_csv(tmp, index=False))
     out["compare_csv"] = str(csv)
-    out["compare_png"] = str(plot_rts_comparison(odir / f"rts_comparison_{tag}.png", cmp.pairs,
-                                                 cmp.metrics))
+    runner.submit("rts figure", _rts_figure, odir / f"rts_comparison_{tag}.png", cmp.pairs,
+                  cmp.metrics, figure=True)
     return out
+
+
+def _rts_figure(path, pairs, metrics) -> dict:
+    from ..products import plot_rts_comparison
+
+    return {"compare_png": str(plot_rts_comparison(path, pairs, metrics))}
+
+
+def _replace(path, write) -> None:
+    """``write(tmp)`` to a temporary name beside ``path``, renamed to ``path`` once complete."""
+    import os
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def _idw(site, map_path, rts, targets, t_from, t_to, odir, tag) -> dict:
@@ -407,15 +474,55 @@ def _alert_summary(alerts) -> str:
     return text
 
 
-def _report(site, store, cam, res, odir, tag, t_from, t_to):
-    from ..products import ReportContent, write_report
+def _report(runner, site, store, cam, res, odir, tag, t_from, t_to) -> None:
+    """The report: its content from the store here (gaps, alerts); a part draws it (HTML +
+    PDF) once the figures are drawn, with them and the tables the other products wrote."""
+    from ..products import ReportContent
 
-    figures = [(cap, res[k]) for k, cap in (
+    events = store.query("SELECT DISTINCT day, reason FROM run_events WHERE camera = ? "
+                         "AND kind = 'gap' ORDER BY day, reason", (cam,))
+    gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
+    alerts = _report_alerts(store, cam, t_from, t_to)
+    content = ReportContent(
+        title="DIPHORM monitoring report",
+        site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
+        summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
+                 "from the daily photos (DIPHORM). " + _alert_summary(alerts)
+                 + " Products of this period are listed below."),
+        gaps=gaps, alerts=alerts,
+        method=("Photos are rated for quality, the best of each day is selected, undistorted, "
+                "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
+                "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "
+                "the depth map of the laser scan valid at each date (θ ≤ 70°) and accumulated "
+                "by weighted least squares over the network of pairs."),
+        uncertainties=("Each node's 1σ (sigma_mm) propagates the correlation's σ through the "
+                       "local ground sampling distance; interpolated days are flagged."))
+    runner.submit("report", _write_report, odir, content, f"report_{tag}", dict(res),
+                  figure=True, after=runner.figures())
+
+
+def _write_report(odir, content, name, res, inputs=None) -> dict:
+    """Write the report of ``content`` with the figures and tables of the products ``res``
+    and ``inputs`` (the results of the parts it waited for)."""
+    from dataclasses import replace
+
+    from ..products import write_report
+
+    res = {**res, **(inputs or {})}
+    content = replace(content, figures=_report_figures(res), tables=_report_tables(res))
+    return {f"report_{k}": str(v) for k, v in write_report(odir, content, name=name).items()}
+
+
+def _report_figures(res) -> list:
+    return [(cap, res[k]) for k, cap in (
         ("map_png", "Displacement magnitude of the period (map view) with the horizontal "
                     "displacement of the nodes and the ROIs"),
         ("roi_curves_png", "Cumulative displacement of the ROIs with their phases"),
         ("roi_violins_png", "Monthly distributions of the node displacements per ROI"),
         ("compare_png", "DIPHORM against the RTS targets")) if k in res]
+
+
+def _report_tables(res) -> list:
     import json
 
     import pandas as pd
@@ -441,23 +548,4 @@ def _report(site, store, cam, res, odir, tag, t_from, t_to):
                            "raster's cells (mm)",
                            [{k: st.get(k) for k in ("n", "mean_mm", "std_mm", "rmse_mm",
                                                     "median_mm", "p05_mm", "p95_mm")}]))
-    events = store.query("SELECT DISTINCT day, reason FROM run_events WHERE camera = ? "
-                         "AND kind = 'gap' ORDER BY day, reason", (cam,))
-    gaps = [{"date_from": r["day"], "date_to": r["day"], "reason": r["reason"]} for r in events]
-    alerts = _report_alerts(store, cam, t_from, t_to)
-    content = ReportContent(
-        title="DIPHORM monitoring report",
-        site=site.name, period=f"{t_from:%Y-%m-%d} → {t_to:%Y-%m-%d} (UTC)",
-        summary=(f"Camera {cam}: cumulative 3D displacement of the landslide surface measured "
-                 "from the daily photos (DIPHORM). " + _alert_summary(alerts)
-                 + " Products of this period are listed below."),
-        figures=figures, gaps=gaps, tables=tables, alerts=alerts,
-        method=("Photos are rated for quality, the best of each day is selected, undistorted, "
-                "stabilised on stable anchors and correlated on a fixed grid of 40 px patches "
-                "(NCC ≥ 0.70, 99th-percentile filter); pixel displacements are projected on "
-                "the depth map of the laser scan valid at each date (θ ≤ 70°) and accumulated "
-                "by weighted least squares over the network of pairs."),
-        uncertainties=("Each node's 1σ (sigma_mm) propagates the correlation's σ through the "
-                       "local ground sampling distance; interpolated days are flagged."))
-    files = write_report(odir, content, name=f"report_{tag}")
-    return {f"report_{k}": str(v) for k, v in files.items()}
+    return tables
