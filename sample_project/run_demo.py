@@ -77,7 +77,8 @@ def main(argv=None) -> int:
     total = time.perf_counter() - t_start
     print("\nrun time: " + ", ".join(f"{k} {v:.0f} s" for k, v in times.items())
           + f"; total {total:.0f} s")
-    print(f"store: {site_dir / 'diphorm.gpkg'} (open in QGIS: layer 'nodes', table 'series')")
+    print(f"store: {site_dir / 'diphorm.gpkg'} (open in QGIS: layer 'nodes', the temporal "
+          "layer 'node_series', table 'series')")
     (site_dir / "products").mkdir(exist_ok=True)
     (site_dir / "products" / "demo_summary.json").write_text(json.dumps(
         {"run": summary, "evaluate": evaluation, "seconds": times}, indent=2, default=str))
