@@ -1028,10 +1028,12 @@ def _recode(codes: np.ndarray, old_vocab, new_vocab) -> np.ndarray:
     return table[codes.astype(np.int64)]
 
 
-def _cached_series(path: Path, stored_key, n_nodes: int, pairing: str):
+def _cached_series(path: Path, stored_key, n_nodes: int | None = None,
+                   pairing: str | None = None):
     """The series the store holds, as :func:`_cache_series` kept it, or None when the file
     is not of the store's series (another key: a run killed between the two writes, a store
-    copied in, another pairing) or cannot be read."""
+    copied in, another pairing) or cannot be read. ``n_nodes`` / ``pairing`` None: those of
+    the file (a reader that only needs it to be the store's series)."""
     if stored_key is None or not path.is_file():
         return None
     try:
@@ -1039,8 +1041,14 @@ def _cached_series(path: Path, stored_key, n_nodes: int, pairing: str):
             c = {k: z[k] for k in z.files}
     except (OSError, ValueError, KeyError):
         return None
-    if str(c.get("key")) != stored_key or str(c.get("pairing")) != pairing:
+    if str(c.get("key")) != stored_key or (pairing is not None
+                                           and str(c.get("pairing")) != pairing):
         return None
+    if n_nodes is None:
+        flags = c.get("flags")
+        if flags is None or flags.ndim != 3:
+            return None
+        n_nodes = flags.shape[1]
     if "cols" in c:
         # the values of the nodes that have one (NaN elsewhere), as _cache_series keeps them
         cols, kept = c["cols"], c["vals"]

@@ -291,14 +291,7 @@ def _cache_arrays(site, store, camera):
 
     key = store.meta(f"series:{camera}")
     path = Path(site.root) / "cache" / "series" / f"{camera}.npz"
-    if key is None or not path.is_file():
-        return None
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            pairing, n_flags = str(z["pairing"]), z["flags"].shape
-    except (OSError, ValueError, KeyError):
-        return None
-    c = _cached_series(path, key, n_flags[1] if len(n_flags) == 3 else -1, pairing)
+    c = _cached_series(path, key)
     if c is None:
         return None
     # the series rows the store holds for this camera from the cache's first date on:

@@ -449,8 +449,7 @@ def test_the_products_read_the_series_from_the_runs_cache_as_from_the_store(site
             from diphorm.core.pipeline._run import _cache_series, _cached_series
 
             full = cache.read_bytes()
-            c = _cached_series(cache, store.meta("series:cam1"), len(whole) // len(t),
-                               str(np.load(cache)["pairing"]))
+            c = _cached_series(cache, store.meta("series:cam1"))
             for first in range(1, len(t)):
                 _cache_series(cache, store.meta("series:cam1"), str(c["pairing"]),
                               c["times"][first:].tolist(), c["vals"][first:],
